@@ -1,0 +1,175 @@
+// app/main.cpp — the `flexframe` command line: list, params, run, structure, static.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+
+#include "core/assembler.hpp"
+#include "core/csv_writer.hpp"
+#include "core/errors.hpp"
+#include "models/registry.hpp"
+#include "solver/ida_solver.hpp"
+
+namespace ff = flexframe;
+
+namespace {
+
+/// "NAME=VALUE" -> {NAME, VALUE}.
+std::vector<std::pair<std::string, double>> parse_sets(const std::vector<std::string>& sets) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const std::string& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ff::ParameterError("--set '" + s + "': expected NAME=VALUE");
+    const std::string value = s.substr(eq + 1);
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != value.size())
+      throw ff::ParameterError("--set '" + s + "': VALUE '" + value + "' is not a number");
+    out.emplace_back(s.substr(0, eq), v);
+  }
+  return out;
+}
+
+struct Built {
+  const ff::ModelSpec* spec;
+  std::unique_ptr<ff::Model> model;
+  ff::Dae dae;
+};
+
+Built build(const std::string& name, const std::vector<std::string>& sets) {
+  const ff::ModelSpec& spec = ff::find_model(name);
+  auto model = ff::build_model(spec, ff::resolve_params(spec, parse_sets(sets)));
+  ff::Dae dae = ff::assemble(*model, spec.name);
+  return {&spec, std::move(model), std::move(dae)};
+}
+
+int list_models() {
+  for (const ff::ModelSpec& m : ff::models())
+    std::cout << std::left << std::setw(20) << m.name << m.description << "\n";
+  return 0;
+}
+
+int show_params(const std::string& name) {
+  const ff::ModelSpec& spec = ff::find_model(name);
+  std::cout << spec.name << ": " << spec.description << "\n";
+  if (spec.params.empty()) std::cout << "  (no parameters)\n";
+  for (const ff::ParamSpec& p : spec.params)
+    std::cout << "  " << std::left << std::setw(10) << p.name << std::setw(12)
+              << std::to_string(p.value).substr(0, 10) << std::setw(12) << p.unit << p.doc << "\n";
+  std::cout << "defaults: --t-end " << spec.defaults.t_end << " --dt-out " << spec.defaults.dt_out
+            << " --rtol " << spec.defaults.rtol << " --atol " << spec.defaults.atol << "\n";
+  return 0;
+}
+
+struct RunArgs {
+  std::string model, out;
+  std::vector<std::string> sets;
+  double t_end = -1, dt_out = -1, rtol = -1, atol = -1, max_step = -1;
+};
+
+int run(const RunArgs& a) {
+  Built b = build(a.model, a.sets);
+  ff::SolverOptions o = b.spec->defaults;
+  if (a.t_end >= 0) o.t_end = a.t_end;
+  if (a.dt_out >= 0) o.dt_out = a.dt_out;
+  if (a.rtol >= 0) o.rtol = a.rtol;
+  if (a.atol >= 0) o.atol = a.atol;
+  if (a.max_step >= 0) o.max_step = a.max_step;
+  const std::string path = a.out.empty() ? b.spec->name + ".csv" : a.out;
+  ff::CsvWriter csv(path, b.dae.output_names(), b.dae.output_variables());
+  std::cout << b.spec->name << ": " << b.dae.size() << " unknowns, "
+            << b.dae.structure().states.size() << " states, t = " << o.t_start << " .. " << o.t_end
+            << " s, rtol " << o.rtol << ", atol " << o.atol << "\n";
+  const auto start = std::chrono::steady_clock::now();
+  ff::SolverStats stats;
+  try {
+    stats =
+        ff::simulate(b.dae, o, [&](double t, const double* y, const double*) { csv.row(t, y); });
+  } catch (const ff::SolverError&) {
+    std::cerr << "kept " << csv.rows() << " rows up to the failure in " << path << "\n";
+    throw;
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << "wrote " << path << " (" << csv.rows() << " rows, "
+            << b.dae.output_names().size() + 1 << " columns)\n";
+  std::cout << stats.to_text() << "\n";
+  std::cout << "wall time " << std::setprecision(4) << wall << " s (assembly excluded)\n";
+  return 0;
+}
+
+int structure(const std::string& name, const std::vector<std::string>& sets) {
+  Built b = build(name, sets);
+  std::cout << b.dae.structure().to_text();
+  return 0;
+}
+
+int solve_static(const std::string& name, const std::vector<std::string>& sets, double time) {
+  Built b = build(name, sets);
+  ff::StaticOptions so;
+  so.time = time;
+  const ff::StaticResult r = ff::solve_static(b.dae, so);
+  std::cout << b.spec->name << ": static equilibrium at t = " << time << " s in " << r.iterations
+            << " Newton iterations, max residual " << r.residual_norm << "\n";
+  for (int i = 0; i < b.dae.size(); ++i)
+    if (b.dae.differential()[i])
+      std::cout << "  " << b.dae.variable_names()[i] << " = " << std::setprecision(12) << r.y[i]
+                << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flexframe: equation-based multibody models with flexible beams"};
+  app.require_subcommand(1);
+
+  app.add_subcommand("list", "list the registered models");
+
+  std::string model;
+  auto* params = app.add_subcommand("params", "list a model's parameters with defaults and units");
+  params->add_option("MODEL", model, "model name (see `flexframe list`)")->required();
+
+  RunArgs ra;
+  auto* run_cmd = app.add_subcommand("run", "simulate a model and write its trajectory as CSV");
+  run_cmd->add_option("MODEL", ra.model, "model name")->required();
+  run_cmd->add_option("--t-end", ra.t_end, "end time [s]")->check(CLI::PositiveNumber);
+  run_cmd->add_option("--dt-out", ra.dt_out, "output interval [s]")->check(CLI::PositiveNumber);
+  run_cmd->add_option("--rtol", ra.rtol, "relative tolerance")->check(CLI::PositiveNumber);
+  run_cmd->add_option("--atol", ra.atol, "absolute tolerance")->check(CLI::PositiveNumber);
+  run_cmd->add_option("--max-step", ra.max_step, "largest step [s]")->check(CLI::PositiveNumber);
+  run_cmd->add_option("--set", ra.sets, "parameter NAME=VALUE (see `flexframe params MODEL`)");
+  run_cmd->add_option("--out", ra.out, "CSV file (default MODEL.csv)");
+
+  std::vector<std::string> sets;
+  auto* structure_cmd =
+      app.add_subcommand("structure", "unknowns, equations, states, roots, BLT blocks, index");
+  structure_cmd->add_option("MODEL", model, "model name")->required();
+  structure_cmd->add_option("--set", sets, "parameter NAME=VALUE");
+
+  double time = 0.0;
+  auto* static_cmd = app.add_subcommand("static", "static equilibrium: where does it settle");
+  static_cmd->add_option("MODEL", model, "model name")->required();
+  static_cmd->add_option("--set", sets, "parameter NAME=VALUE");
+  static_cmd->add_option("--time", time, "time at which loads are evaluated [s]");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (app.got_subcommand("list")) return list_models();
+    if (params->parsed()) return show_params(model);
+    if (run_cmd->parsed()) return run(ra);
+    if (structure_cmd->parsed()) return structure(model, sets);
+    if (static_cmd->parsed()) return solve_static(model, sets, time);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,20 @@
+#include "components/prismatic.hpp"
+
+namespace flexframe {
+
+Prismatic::Prismatic(const std::string& name, const Params& p) : ComponentBase(name), p_(p) {
+  edge(frame_a, frame_b);
+}
+
+void Prismatic::declare(Declaration& d) {
+  require(p_.n.norm() > 1e-12, *this, "n", "axis must be nonzero; |n| is", p_.n.norm());
+  n_ = p_.n.normalized();
+  e_ = declare_frame_equations(d, "kin");
+  f_ = d.equations("flow.f", 3, EqKind::kFlow);
+  t_ = d.equations("flow.t", 3, EqKind::kFlow);
+  k_ = declare_axis(d, *this, p_.axis, {"s", "v", "a", "f", "m", "N"});
+}
+
+Prismatic::Prismatic(const std::string& name) : Prismatic(name, Params{}) {}
+
+}  // namespace flexframe

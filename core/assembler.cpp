@@ -1,0 +1,445 @@
+#include "core/assembler.hpp"
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include "core/errors.hpp"
+#include "core/graph.hpp"
+
+namespace flexframe {
+
+namespace {
+
+class UnionFind {
+ public:
+  explicit UnionFind(int n) : parent_(n) {
+    for (int i = 0; i < n; ++i) parent_[i] = i;
+  }
+  int find(int x) {
+    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
+    return x;
+  }
+  bool unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return false;
+    parent_[std::max(a, b)] = std::min(a, b);
+    return true;
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+const char* const kPotentialNames[] = {"r_0", "R.T", "v_0", "w", "a_0", "z"};
+
+/// Names of the 24 potentials of frame `path`, Modelica-style.
+std::vector<std::string> potential_names(const std::string& path) {
+  std::vector<std::string> n;
+  for (int field = 0; field < 6; ++field) {
+    if (field == 1) {
+      for (int i = 1; i <= 3; ++i)
+        for (int j = 1; j <= 3; ++j)
+          n.push_back(path + ".R.T[" + std::to_string(i) + "," + std::to_string(j) + "]");
+    } else {
+      for (int i = 1; i <= 3; ++i)
+        n.push_back(path + "." + kPotentialNames[field] + "[" + std::to_string(i) + "]");
+    }
+  }
+  return n;
+}
+
+std::string join(const std::vector<std::string>& items, const std::string& sep,
+                 std::size_t limit = 1000) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size() && i < limit; ++i) s += (i ? sep : "") + items[i];
+  if (items.size() > limit) s += sep + "... (" + std::to_string(items.size() - limit) + " more)";
+  return s;
+}
+
+/// The kinematic spanning forest over the nodes.
+struct Forest {
+  explicit Forest(int n_nodes) : trees(n_nodes), adjacency(n_nodes) {}
+  UnionFind trees;
+  std::vector<std::vector<std::pair<int, const Component*>>> adjacency;
+
+  /// Components on the tree path from node a to node b (breadth-first; a and b in one tree).
+  std::vector<const Component*> path(int a, int b) const {
+    std::vector<int> previous(adjacency.size(), -2);
+    std::vector<const Component*> via(adjacency.size(), nullptr);
+    std::vector<int> queue{a};
+    previous[a] = -1;
+    for (std::size_t k = 0; k < queue.size(); ++k) {
+      const int n = queue[k];
+      for (auto [m, c] : adjacency[n]) {
+        if (previous[m] != -2) continue;
+        previous[m] = n;
+        via[m] = c;
+        queue.push_back(m);
+      }
+    }
+    std::vector<const Component*> out;
+    for (int n = b; n != a && n >= 0; n = previous[n]) out.push_back(via[n]);
+    std::reverse(out.begin(), out.end());
+    return out;
+  }
+};
+
+[[noreturn]] void throw_loop(const std::vector<const Component*>& members, const Frame& closing) {
+  std::vector<std::string> names;
+  for (const Component* c : members) names.push_back(c->name());
+  throw ModelError("closed kinematic loop through " + join(names, " -> ") + " (closing at " +
+                   closing.path() + ")" +
+                   ": closed loops are not supported yet (the assembler refuses loop cuts); open "
+                   "the loop by removing one joint or replacing it by a force element");
+}
+
+}  // namespace
+
+Dae assemble(Model& model, const std::string& model_name) {
+  return Assembler::run(model, model_name);
+}
+
+Dae Assembler::run(Model& model, const std::string& model_name) {
+  Dae dae;
+  StructureReport& report = dae.report_;
+  report.model_name = model_name;
+  // Canonical order: components by name, so that the DAE (and every result, to the last bit)
+  // does not depend on the order in which components were added or connections written.
+  std::vector<Component*> components;
+  for (const auto& c : model.components()) components.push_back(c.get());
+  std::sort(components.begin(), components.end(),
+            [](const Component* a, const Component* b) { return a->name() < b->name(); });
+  report.n_components = static_cast<int>(components.size());
+  report.n_connections = static_cast<int>(model.connections().size());
+  if (components.empty()) throw ModelError(model_name + ": the model has no components");
+
+  // ---- topology: connection sets -> nodes
+  std::vector<const Frame*> frames;
+  std::unordered_map<const Frame*, int> frame_id;
+  for (Component* c : components)
+    for (const Frame* f : c->frames()) {
+      frame_id[f] = static_cast<int>(frames.size());
+      frames.push_back(f);
+    }
+  UnionFind sets(static_cast<int>(frames.size()));
+  std::vector<bool> connected(frames.size(), false);
+  for (auto [a, b] : model.connections()) {
+    sets.unite(frame_id.at(a), frame_id.at(b));
+    connected[frame_id.at(a)] = connected[frame_id.at(b)] = true;
+  }
+  std::vector<std::string> unconnected;
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    if (!connected[i] && !frames[i]->optional()) unconnected.push_back(frames[i]->path());
+  if (!unconnected.empty())
+    throw ModelError(
+        join(unconnected, ", ") + ": frame" + (unconnected.size() > 1 ? "s are" : " is") +
+        " not connected; connect it (only World, RigidBody and BodyShape frames may stay open)");
+
+  std::vector<int> node_of(frames.size());
+  std::vector<std::vector<int>> node_frames;
+  {
+    std::unordered_map<int, int> node_of_set;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const int s = sets.find(static_cast<int>(i));
+      auto [it, added] = node_of_set.emplace(s, static_cast<int>(node_frames.size()));
+      if (added) node_frames.emplace_back();
+      node_of[i] = it->second;
+      node_frames[it->second].push_back(static_cast<int>(i));
+    }
+  }
+  const int n_nodes = static_cast<int>(node_frames.size());
+  report.n_nodes = n_nodes;
+  auto node = [&](const Frame* f) { return node_of[frame_id.at(f)]; };
+
+  Vec3d gravity = Vec3d::Zero();
+  const Component* world = nullptr;
+  for (Component* c : components) {
+    if (!c->gravity()) continue;
+    if (world)
+      throw ModelError(c->name() + ": a second World (the first is " + world->name() +
+                       "); a model has one World");
+    world = c;
+    gravity = *c->gravity();
+  }
+
+  // ---- forest: one source or one enabled root per tree; no loops
+  Forest forest(n_nodes);
+  for (Component* c : components)
+    for (const Link& l : c->links()) {
+      if (l.kind != Link::Kind::kEdge) continue;
+      const int na = node(l.a), nb = node(l.b);
+      if (forest.trees.find(na) == forest.trees.find(nb)) {
+        auto members = forest.path(na, nb);
+        members.push_back(c);
+        throw_loop(members, *l.b);
+      }
+      forest.trees.unite(na, nb);
+      forest.adjacency[na].emplace_back(nb, c);
+      forest.adjacency[nb].emplace_back(na, c);
+    }
+  std::map<int, std::vector<std::pair<const Component*, int>>> sources;
+  std::map<int, std::vector<const Component*>> candidates;
+  for (Component* c : components)
+    for (const Link& l : c->links()) {
+      const int tree = forest.trees.find(node(l.a));
+      if (l.kind == Link::Kind::kSource) sources[tree].emplace_back(c, node(l.a));
+      if (l.kind == Link::Kind::kPotentialRoot) candidates[tree].push_back(c);
+    }
+  std::map<int, std::vector<std::string>> tree_members;
+  for (Component* c : components) {
+    if (c->frames().empty()) continue;
+    tree_members[forest.trees.find(node(c->frames()[0]))].push_back(c->name());
+  }
+  std::set<const Component*> roots;
+  for (const auto& [tree, members] : tree_members) {
+    const auto& src = sources[tree];
+    if (src.size() > 1) {
+      auto members_path = forest.path(src[0].second, src[1].second);
+      members_path.insert(members_path.begin(), src[0].first);
+      members_path.push_back(src[1].first);
+      throw_loop(members_path, *frames[node_frames[src[1].second][0]]);
+    }
+    if (src.size() == 1) {
+      report.trees.push_back("held by " + src[0].first->name() + ": " + join(members, ", "));
+      continue;
+    }
+    const auto& cand = candidates[tree];
+    if (cand.empty())
+      throw ModelError(join(members, ", ") +
+                       ": not connected to World or Fixed, and none of these components can move "
+                       "freely (a RigidBody can); connect them to the ground or add a body");
+    roots.insert(cand.front());
+    report.roots.push_back(cand.front()->name());
+    report.trees.push_back("free, root " + cand.front()->name() + ": " + join(members, ", "));
+  }
+
+  // ---- declare
+  for (Component* c : components) c->prepare(roots.count(c) > 0, gravity);
+
+  // ---- index variables and equations
+  std::vector<int> node_base(n_nodes, -1);
+  auto add_var = [&](std::string name, double start, bool differential) {
+    dae.var_names_.push_back(std::move(name));
+    dae.start_.push_back(start);
+    dae.differential_.push_back(differential);
+    return static_cast<int>(dae.var_names_.size()) - 1;
+  };
+  std::vector<int> first_flow(frames.size());
+  for (Component* c : components) {
+    Dae::Slot slot;
+    slot.component = c;
+    slot.global.resize(c->n_local());
+    slot.differential.assign(c->n_local(), false);
+    for (const Frame* f : c->frames()) {
+      const int n = node(f);
+      if (node_base[n] < 0) {
+        const auto names = potential_names(f->path());
+        for (int j = 0; j < FrameLayout::potentials; ++j) {
+          const bool diagonal = j >= FrameLayout::T && j < FrameLayout::v_0 && (j - 3) % 4 == 0;
+          const int v = add_var(names[j], diagonal ? 1.0 : 0.0, false);
+          if (j == 0) node_base[n] = v;
+        }
+      }
+      for (int j = 0; j < FrameLayout::potentials; ++j)
+        slot.global[f->local() + j] = node_base[n] + j;
+      for (int j = 0; j < FrameLayout::flows; ++j) {
+        const std::string name =
+            f->path() + (j < 3 ? ".f[" : ".t[") + std::to_string(j % 3 + 1) + "]";
+        slot.global[f->local() + FrameLayout::f + j] = add_var(name, 0.0, false);
+      }
+      first_flow[frame_id.at(f)] = slot.global[f->local() + FrameLayout::f];
+    }
+    const int n_frame_vars = static_cast<int>(c->frames().size()) * FrameLayout::size;
+    for (int k = 0; k < c->n_internal(); ++k) {
+      const VarSpec& v = c->variables()[k];
+      slot.global[n_frame_vars + k] = add_var(c->name() + "." + v.name, v.start, v.differential);
+      slot.differential[n_frame_vars + k] = v.differential;
+    }
+    slot.eq_offset = static_cast<int>(dae.eq_names_.size());
+    for (int i = 0; i < c->n_equations(); ++i) {
+      dae.eq_names_.push_back(c->name() + "." + c->equation_name(i));
+      dae.eq_owner_.push_back(c);
+    }
+    for (const EqBlock& b : c->equation_blocks()) {
+      (b.kind == EqKind::kKinematic ? report.n_kinematic
+       : b.kind == EqKind::kFlow    ? report.n_flow
+                                    : report.n_internal) += b.count;
+    }
+    dae.max_local_ = std::max(dae.max_local_, c->n_local());
+    dae.max_eq_ = std::max(dae.max_eq_, c->n_equations());
+    dae.slots_.push_back(std::move(slot));
+  }
+  for (int n = 0; n < n_nodes; ++n) {
+    Dae::ConnectionSum sum;
+    sum.eq_offset = static_cast<int>(dae.eq_names_.size());
+    std::vector<std::string> paths;
+    for (int fi : node_frames[n]) {
+      sum.flows.push_back(first_flow[fi]);
+      paths.push_back(frames[fi]->path());
+    }
+    const std::string set = "connect(" + join(paths, ",") + ")";
+    for (int k = 0; k < 6; ++k) {
+      dae.eq_names_.push_back(set + (k < 3 ? ".sum_f[" : ".sum_t[") + std::to_string(k % 3 + 1) +
+                              "]");
+      dae.eq_owner_.push_back(&frames[node_frames[n][0]]->owner());
+    }
+    report.n_connection += 6;
+    dae.sums_.push_back(std::move(sum));
+  }
+  const int n_var = static_cast<int>(dae.var_names_.size());
+  const int n_eq = static_cast<int>(dae.eq_names_.size());
+  dae.n_ = n_var;
+  report.n_unknowns = n_var;
+  report.n_equations = n_eq;
+  for (int v = 0; v < n_var; ++v)
+    if (dae.differential_[v]) report.states.push_back(dae.var_names_[v]);
+
+  // ---- pattern: structural dependencies of each component's equations, from Dep
+  graph::Incidence incidence;
+  incidence.n_equations = n_eq;
+  incidence.n_variables = n_var;
+  incidence.differential = dae.differential_;
+  incidence.equations.resize(n_eq);
+  std::vector<std::map<int, bool>> local_entries;  // per slot: (eq·n_local + var) -> uses y'
+  for (Dae::Slot& slot : dae.slots_) {
+    const Component& c = *slot.component;
+    const int n = c.n_local(), m = c.n_equations();
+    std::vector<Dep> y(n), yp(n), r(m);
+    std::map<std::pair<int, int>, bool> entries;  // (local eq, local var) -> depends on y'
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int c0 = 0; c0 < n; c0 += 64) {
+        const int c1 = std::min(n, c0 + 64);
+        for (int j = 0; j < n; ++j) {
+          y[j] = Dep(dae.start_[slot.global[j]]);
+          yp[j] = Dep(0.0);
+          if (j >= c0 && j < c1) (pass == 0 ? y[j] : yp[j]).t.seed(j - c0);
+        }
+        for (int i = 0; i < m; ++i) r[i] = Dep(0.0);
+        Eval<Dep> x(y.data(), yp.data(), 0.0);
+        Residual<Dep> res(r.data());
+        c.residual(x, res);
+        for (int i = 0; i < m; ++i)
+          for (int j = c0; j < c1; ++j)
+            if (r[i].t.depends_on(j - c0)) {
+              if (pass == 1 && !slot.differential[j])
+                throw ModelError(c.name() + "." + c.equation_name(i) + ": uses the derivative of " +
+                                 c.name() + "." + c.local_name(j) +
+                                 ", which the component did not declare differential");
+              entries[{i, j}] = entries[{i, j}] || pass == 1;
+            }
+      }
+    }
+    std::vector<bool> has_entry(m, false);
+    for (const auto& [key, on_derivative] : entries) {
+      has_entry[key.first] = true;
+      incidence.equations[slot.eq_offset + key.first].push_back(
+          {slot.global[key.second], on_derivative});
+      slot.jac.push_back({key.first, key.second, -1});
+    }
+    for (int i = 0; i < m; ++i)
+      if (!has_entry[i])
+        throw ModelError(c.name() + "." + c.equation_name(i) +
+                         ": the equation depends on no variable");
+  }
+  for (const Dae::ConnectionSum& sum : dae.sums_)
+    for (int k = 0; k < 6; ++k)
+      for (int first : sum.flows)
+        incidence.equations[sum.eq_offset + k].push_back({first + k, false});
+
+  // ---- balance, singularity, index
+  std::vector<bool> derivative_used(n_var, false);
+  for (const auto& eq : incidence.equations)
+    for (const auto& e : eq)
+      if (e.on_derivative) derivative_used[e.variable] = true;
+  for (int v = 0; v < n_var; ++v)
+    if (dae.differential_[v] && !derivative_used[v])
+      throw ModelError(dae.var_names_[v] +
+                       ": declared differential, but no equation uses its derivative");
+  const graph::IndexAnalysis analysis = graph::analyse_index(incidence);
+  if (analysis.singular) {
+    std::vector<std::string> over, under;
+    std::set<std::string> involved;
+    for (int e : analysis.overdetermined_equations) {
+      over.push_back(dae.eq_names_[e]);
+      involved.insert(dae.eq_owner_[e]->name());
+    }
+    for (int v : analysis.underdetermined_variables) {
+      under.push_back(dae.var_names_[v]);
+      involved.insert(dae.var_names_[v].substr(0, dae.var_names_[v].find('.')));
+    }
+    std::ostringstream s;
+    s << model_name << ": structurally singular: " << n_eq << " equations for " << n_var
+      << " unknowns; components involved: "
+      << join(std::vector<std::string>(involved.begin(), involved.end()), ", ");
+    if (!over.empty()) s << "\n  over-determined equations: " << join(over, ", ", 12);
+    if (!under.empty()) s << "\n  undetermined variables: " << join(under, ", ", 12);
+    throw ModelError(s.str());
+  }
+  report.index = analysis.index;
+  if (analysis.index > 1 || analysis.index < 0) {
+    std::vector<std::string> diff;
+    std::set<std::string> involved;
+    for (int e = 0; e < n_eq; ++e)
+      if (analysis.differentiations[e] > 0) {
+        diff.push_back(dae.eq_names_[e]);
+        involved.insert(dae.eq_owner_[e]->name());
+      }
+    throw ModelError(
+        model_name + ": structural index " +
+        (analysis.index < 0 ? std::string(">10") : std::to_string(analysis.index)) +
+        "; components involved: " +
+        join(std::vector<std::string>(involved.begin(), involved.end()), ", ") +
+        "; these equations would need differentiating: " + join(diff, ", ", 12) +
+        ". flexframe solves index-1 systems: a joint needs inertia (a body) on one of its sides, "
+        "and a component must state its kinematics at velocity and acceleration level too");
+  }
+  for (const auto& b : analysis.blocks) report.block_sizes.push_back(static_cast<int>(b.size()));
+  // ---- CSC pattern and scatter positions
+  std::vector<std::vector<int>> rows_of(n_var);
+  for (int e = 0; e < n_eq; ++e)
+    for (const auto& entry : incidence.equations[e]) rows_of[entry.variable].push_back(e);
+  dae.col_start_.assign(n_var + 1, 0);
+  for (int v = 0; v < n_var; ++v) {
+    auto& rows = rows_of[v];
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    dae.col_start_[v + 1] = dae.col_start_[v] + static_cast<int>(rows.size());
+    dae.row_index_.insert(dae.row_index_.end(), rows.begin(), rows.end());
+  }
+  auto position = [&](int row, int col) {
+    auto first = dae.row_index_.begin() + dae.col_start_[col];
+    auto last = dae.row_index_.begin() + dae.col_start_[col + 1];
+    return static_cast<int>(std::lower_bound(first, last, row) - dae.row_index_.begin());
+  };
+  for (Dae::Slot& slot : dae.slots_) {
+    for (auto& e : slot.jac)
+      e.pos = position(slot.eq_offset + e.local_eq, slot.global[e.local_var]);
+    std::stable_sort(slot.jac.begin(), slot.jac.end(),
+                     [](const auto& a, const auto& b) { return a.local_var < b.local_var; });
+  }
+  for (Dae::ConnectionSum& sum : dae.sums_)
+    for (int k = 0; k < 6; ++k)
+      for (int first : sum.flows) sum.pos.push_back(position(sum.eq_offset + k, first + k));
+
+  // ---- outputs: every frame's potentials and flows, every internal variable
+  std::map<const Component*, const Dae::Slot*> slot_of;
+  for (const Dae::Slot& slot : dae.slots_) slot_of[slot.component] = &slot;
+  for (const auto& owned : model.components()) {  // declaration order
+    const Dae::Slot& slot = *slot_of.at(owned.get());
+    const Component& c = *owned;
+    for (int j = 0; j < c.n_local(); ++j) {
+      dae.output_names_.push_back(c.name() + "." + c.local_name(j));
+      dae.output_vars_.push_back(slot.global[j]);
+    }
+  }
+  for (std::size_t k = 0; k < dae.output_names_.size(); ++k)
+    dae.aliases_.emplace_back(dae.output_names_[k], dae.output_vars_[k]);
+  std::sort(dae.aliases_.begin(), dae.aliases_.end());
+  return dae;
+}
+
+}  // namespace flexframe

@@ -1,0 +1,89 @@
+#include "core/component.hpp"
+
+#include <sstream>
+
+#include "core/errors.hpp"
+
+namespace flexframe {
+
+Frame::Frame(Component* owner, std::string name, bool optional)
+    : owner_(owner),
+      name_(std::move(name)),
+      index_(static_cast<int>(owner->frames_.size())),
+      optional_(optional) {
+  owner->frames_.push_back(this);
+}
+
+std::string Frame::path() const {
+  return owner_->name() + "." + name_;
+}
+
+Component::Component(std::string name) : name_(std::move(name)) {}
+
+void Component::prepare(bool root, const Vec3d& gravity) {
+  vars_.clear();
+  eqs_.clear();
+  n_equations_ = 0;
+  root_ = root;
+  Declaration d(*this, gravity, root);
+  declare(d);
+}
+
+std::string Component::local_name(int i) const {
+  static const char* kFields[] = {"r_0", "R.T", "v_0", "w", "a_0", "z", "f", "t"};
+  static const int kStart[] = {0, 3, 12, 15, 18, 21, 24, 27, 30};
+  const int n_frame_vars = static_cast<int>(frames_.size()) * FrameLayout::size;
+  if (i >= n_frame_vars) return vars_.at(i - n_frame_vars).name;
+  const Frame& f = *frames_[i / FrameLayout::size];
+  const int k = i % FrameLayout::size;
+  int field = 0;
+  while (kStart[field + 1] <= k) ++field;
+  const int j = k - kStart[field];
+  std::ostringstream s;
+  s << f.name() << "." << kFields[field] << "[";
+  if (field == 1)
+    s << j / 3 + 1 << "," << j % 3 + 1;
+  else
+    s << j + 1;
+  s << "]";
+  return s.str();
+}
+
+std::string Component::equation_name(int i) const {
+  for (const EqBlock& b : eqs_) {
+    if (i >= b.offset && i < b.offset + b.count) {
+      if (b.count == 1) return b.name;
+      return b.name + "[" + std::to_string(i - b.offset + 1) + "]";
+    }
+  }
+  return "equation " + std::to_string(i + 1);
+}
+
+Var Declaration::variable(const std::string& name, const std::string& unit, double start,
+                          bool differential) {
+  return Var{add_variable(name, unit, start, differential)};
+}
+
+int Declaration::add_variable(const std::string& name, const std::string& unit, double start,
+                              bool differential) {
+  c_.vars_.push_back({name, unit, start, differential});
+  return static_cast<int>(c_.frames_.size()) * FrameLayout::size +
+         static_cast<int>(c_.vars_.size()) - 1;
+}
+
+Eqs Declaration::equations(const std::string& name, int count, EqKind kind) {
+  Eqs e{c_.n_equations_, count};
+  c_.eqs_.push_back({name, c_.n_equations_, count, kind});
+  c_.n_equations_ += count;
+  return e;
+}
+
+void require(bool ok, const Component& c, const std::string& param, const std::string& what,
+             double value) {
+  if (ok) return;
+  std::ostringstream s;
+  s << c.name() << "." << param << ": " << what << " (" << value << ")";
+  throw ParameterError(s.str());
+}
+
+}  // namespace flexframe

@@ -1,0 +1,274 @@
+// core/component.hpp — Frame connectors, the component base class and the views a component's
+// residual code reads from and writes to.
+//
+// A component declares Frames (in its constructor), internal variables and equation blocks (in
+// declare(), once the assembler has decided whether it is a root), and states residuals in a
+// template `equations(const Eval<S>&, Residual<S>&)`. It never assigns a variable, so it has no
+// preferred direction: the same residual serves whichever side of it the tree is rooted on.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/jet.hpp"
+#include "core/math.hpp"
+
+namespace flexframe {
+
+class Component;
+
+/// Layout of a Frame's 30 variables in its owner's local vector.
+/// Potentials (shared by every frame of a connection set): r_0 [m] world position, T the 3x3
+/// transform world -> frame (Modelica's R.T, row-major), v_0 [m/s] and a_0 [m/s²] world velocity
+/// and acceleration, w [rad/s] and z [rad/s²] angular velocity and acceleration resolved in the
+/// frame. Flows (one set per frame, summing to zero over a connection set): cut force f [N] and cut
+/// torque t [N·m], resolved in the frame, acting on the component.
+struct FrameLayout {
+  static constexpr int r_0 = 0, T = 3, v_0 = 12, w = 15, a_0 = 18, z = 21;
+  static constexpr int f = 24, t = 27;
+  static constexpr int potentials = 24, flows = 6, size = 30;
+};
+
+/// A Frame connector of a component.
+class Frame {
+ public:
+  /// Registers the frame with its owner; declare frames as members, in order.
+  /// An optional frame may stay unconnected (its flows are then zero); others must be connected.
+  Frame(Component* owner, std::string name, bool optional = false);
+  Frame(const Frame&) = delete;
+  Frame& operator=(const Frame&) = delete;
+
+  Component& owner() const { return *owner_; }
+  const std::string& name() const { return name_; }
+  /// "component.frame"
+  std::string path() const;
+  bool optional() const { return optional_; }
+  /// First index of this frame's variables in the owner's local vector.
+  int local() const { return index_ * FrameLayout::size; }
+
+ private:
+  Component* owner_;
+  std::string name_;
+  int index_;
+  bool optional_;
+};
+
+/// Handle to N consecutive internal variables of a component.
+template <int N>
+struct Vars {
+  int local = -1;
+};
+using Var = Vars<1>;
+
+/// Handle to a block of consecutive equations of a component.
+struct Eqs {
+  int offset = -1;
+  int count = 0;
+};
+
+enum class EqKind {
+  kKinematic,  ///< pose, velocity or acceleration relation of frames (tree edge, source, root)
+  kFlow,       ///< balance of cut forces and torques, Newton–Euler
+  kInternal    ///< internal dynamics: coordinate derivatives, force laws, prescribed motion
+};
+
+struct VarSpec {
+  std::string name;  ///< relative to the component, Modelica-style: "phi", "r_0[2]"
+  std::string unit;
+  double start = 0.0;
+  bool differential = false;  ///< its time derivative appears in the equations
+};
+
+struct EqBlock {
+  std::string name;
+  int offset = 0;
+  int count = 0;
+  EqKind kind = EqKind::kInternal;
+};
+
+/// A kinematic relation a component declares, for the assembler's spanning forest.
+struct Link {
+  enum class Kind {
+    kEdge,          ///< the pose of `b` follows from the pose of `a` and internal coordinates
+    kSource,        ///< the pose of `a` is prescribed (World, Fixed)
+    kPotentialRoot  ///< the component can own six rigid-body states for the pose of `a`
+  };
+  Kind kind;
+  const Frame* a;
+  const Frame* b;  ///< only for edges
+};
+
+/// Collects a component's internal variables and equations during declare().
+class Declaration {
+ public:
+  Declaration(Component& c, const Vec3d& gravity, bool root)
+      : c_(c), gravity_(gravity), root_(root) {}
+  /// A scalar variable.
+  Var variable(const std::string& name, const std::string& unit, double start,
+               bool differential = false);
+  /// N variables named name[1..N].
+  template <int N>
+  Vars<N> variables(const std::string& name, const std::string& unit,
+                    const Eigen::Matrix<double, N, 1>& start, bool differential = false) {
+    Vars<N> v;
+    for (int i = 0; i < N; ++i) {
+      const int l =
+          add_variable(name + "[" + std::to_string(i + 1) + "]", unit, start(i), differential);
+      if (i == 0) v.local = l;
+    }
+    return v;
+  }
+  /// A block of `count` equations.
+  Eqs equations(const std::string& name, int count, EqKind kind);
+  /// The World's gravity vector resolved in world [m/s²] (zero when the model has no World).
+  const Vec3d& gravity() const { return gravity_; }
+  /// Whether the assembler made this component a root (it owns six rigid-body states).
+  bool root() const { return root_; }
+
+ private:
+  int add_variable(const std::string& name, const std::string& unit, double start,
+                   bool differential);
+  Component& c_;
+  Vec3d gravity_;
+  bool root_;
+};
+
+/// Read-only view of a component's local variables and their derivatives, at time t.
+template <class S>
+class Eval {
+ public:
+  Eval(const S* y, const S* yp, double t) : y_(y), yp_(yp), t_(t) {}
+  double time() const { return t_; }
+
+  S operator()(Var v) const { return y_[v.local]; }
+  S der(Var v) const { return yp_[v.local]; }
+  template <int N>
+  Eigen::Matrix<S, N, 1> operator()(Vars<N> v) const {
+    return Eigen::Map<const Eigen::Matrix<S, N, 1>>(y_ + v.local);
+  }
+  template <int N>
+  Eigen::Matrix<S, N, 1> der(Vars<N> v) const {
+    return Eigen::Map<const Eigen::Matrix<S, N, 1>>(yp_ + v.local);
+  }
+
+  Vec3<S> r_0(const Frame& f) const { return vec(f, FrameLayout::r_0); }
+  Mat3<S> T(const Frame& f) const {
+    return Eigen::Map<const Eigen::Matrix<S, 3, 3, Eigen::RowMajor>>(y_ + f.local() +
+                                                                     FrameLayout::T);
+  }
+  Vec3<S> v_0(const Frame& f) const { return vec(f, FrameLayout::v_0); }
+  Vec3<S> w(const Frame& f) const { return vec(f, FrameLayout::w); }
+  Vec3<S> a_0(const Frame& f) const { return vec(f, FrameLayout::a_0); }
+  Vec3<S> z(const Frame& f) const { return vec(f, FrameLayout::z); }
+  Vec3<S> f(const Frame& fr) const { return vec(fr, FrameLayout::f); }
+  Vec3<S> t(const Frame& fr) const { return vec(fr, FrameLayout::t); }
+
+ private:
+  Vec3<S> vec(const Frame& f, int field) const {
+    return Eigen::Map<const Vec3<S>>(y_ + f.local() + field);
+  }
+  const S* y_;
+  const S* yp_;
+  double t_;
+};
+
+/// Write-only view of a component's residuals.
+template <class S>
+class Residual {
+ public:
+  explicit Residual(S* r) : r_(r) {}
+  S& operator()(Eqs e, int i = 0) { return r_[e.offset + i]; }
+  void set(Eqs e, const S& v) { r_[e.offset] = v; }
+  template <int N>
+  void set(Eqs e, const Eigen::Matrix<S, N, 1>& v) {
+    for (int i = 0; i < N; ++i) r_[e.offset + i] = v(i);
+  }
+  /// A 3x3 matrix, row-major, as nine equations.
+  void set(Eqs e, const Mat3<S>& m) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) r_[e.offset + 3 * i + j] = m(i, j);
+  }
+
+ private:
+  S* r_;
+};
+
+/// Base of every component. Derive through ComponentBase<Derived>.
+class Component {
+ public:
+  explicit Component(std::string name);
+  virtual ~Component() = default;
+  Component(const Component&) = delete;
+  Component& operator=(const Component&) = delete;
+
+  const std::string& name() const { return name_; }
+  /// The component's type, e.g. "Revolute".
+  virtual const char* type() const = 0;
+
+  const std::vector<const Frame*>& frames() const { return frames_; }
+  const std::vector<Link>& links() const { return links_; }
+  /// Whether this component owns rigid-body states (decided by the assembler).
+  bool is_root() const { return root_; }
+  /// The gravity vector [m/s², world] if this component defines it (World); else nullptr.
+  virtual const Vec3d* gravity() const { return nullptr; }
+
+  const std::vector<VarSpec>& variables() const { return vars_; }
+  const std::vector<EqBlock>& equation_blocks() const { return eqs_; }
+  /// Number of local variables: 30 per frame, then the internal variables.
+  int n_local() const {
+    return static_cast<int>(frames_.size()) * FrameLayout::size + n_internal();
+  }
+  int n_internal() const { return static_cast<int>(vars_.size()); }
+  int n_equations() const { return n_equations_; }
+  /// Name of local variable `i` relative to the component ("frame_a.r_0[1]", "phi").
+  std::string local_name(int i) const;
+  /// Name of local equation `i` relative to the component ("pose.r_0[1]").
+  std::string equation_name(int i) const;
+
+  virtual void residual(const Eval<double>& x, Residual<double>& r) const = 0;
+  virtual void residual(const Eval<Dual>& x, Residual<Dual>& r) const = 0;
+  virtual void residual(const Eval<Dep>& x, Residual<Dep>& r) const = 0;
+
+  /// Clears and re-runs declare() for the given role. Called by the assembler.
+  void prepare(bool root, const Vec3d& gravity);
+
+ protected:
+  /// Declare internal variables and equation blocks; check parameters (throw ParameterError).
+  virtual void declare(Declaration& d) = 0;
+  void edge(const Frame& a, const Frame& b) { links_.push_back({Link::Kind::kEdge, &a, &b}); }
+  void source(const Frame& a) { links_.push_back({Link::Kind::kSource, &a, nullptr}); }
+  void potential_root(const Frame& a) {
+    links_.push_back({Link::Kind::kPotentialRoot, &a, nullptr});
+  }
+
+ private:
+  friend class Frame;
+  friend class Declaration;
+  std::string name_;
+  std::vector<const Frame*> frames_;
+  std::vector<Link> links_;
+  std::vector<VarSpec> vars_;
+  std::vector<EqBlock> eqs_;
+  int n_equations_ = 0;
+  bool root_ = false;
+};
+
+/// Dispatches the three scalar types to Derived::equations<S>.
+template <class Derived>
+class ComponentBase : public Component {
+ public:
+  using Component::Component;
+  void residual(const Eval<double>& x, Residual<double>& r) const final { self().equations(x, r); }
+  void residual(const Eval<Dual>& x, Residual<Dual>& r) const final { self().equations(x, r); }
+  void residual(const Eval<Dep>& x, Residual<Dep>& r) const final { self().equations(x, r); }
+
+ private:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+};
+
+/// Throws ParameterError "<component>.<param>: <what> (<value>)" unless ok.
+void require(bool ok, const Component& c, const std::string& param, const std::string& what,
+             double value);
+
+}  // namespace flexframe

@@ -1,0 +1,125 @@
+#include "core/dae.hpp"
+
+#include <algorithm>
+#include <map>
+#include <sstream>
+
+namespace flexframe {
+
+Dae::Workspace Dae::make_workspace() const {
+  Workspace ws;
+  ws.y.resize(max_local_);
+  ws.yp.resize(max_local_);
+  ws.r.resize(max_eq_);
+  ws.dy.resize(max_local_);
+  ws.dyp.resize(max_local_);
+  ws.dr.resize(max_eq_);
+  return ws;
+}
+
+int Dae::find(const std::string& name) const {
+  auto it = std::lower_bound(aliases_.begin(), aliases_.end(), name,
+                             [](const auto& a, const std::string& n) { return a.first < n; });
+  return (it != aliases_.end() && it->first == name) ? it->second : -1;
+}
+
+const Component* Dae::equation_owner(int i) const {
+  return eq_owner_.at(i);
+}
+
+void Dae::residual(double t, const double* y, const double* yp, double* r, Workspace& ws) const {
+  for (const Slot& s : slots_) {
+    const int n = static_cast<int>(s.global.size());
+    for (int j = 0; j < n; ++j) {
+      ws.y[j] = y[s.global[j]];
+      ws.yp[j] = s.differential[j] ? yp[s.global[j]] : 0.0;
+    }
+    Eval<double> x(ws.y.data(), ws.yp.data(), t);
+    Residual<double> res(r + s.eq_offset);
+    s.component->residual(x, res);
+  }
+  // connection sets: Σ f = 0, Σ t = 0 over the frames of the set
+  for (const ConnectionSum& c : sums_) {
+    for (int k = 0; k < 6; ++k) {
+      double sum = 0.0;
+      for (int first : c.flows) sum += y[first + k];
+      r[c.eq_offset + k] = sum;
+    }
+  }
+}
+
+void Dae::jacobian(double t, double cj, const double* y, const double* yp, double* values,
+                   Workspace& ws) const {
+  std::fill(values, values + nnz(), 0.0);
+  for (const Slot& s : slots_) {
+    const int n = static_cast<int>(s.global.size());
+    const int m = s.component->n_equations();
+    for (int j = 0; j < n; ++j) {
+      ws.dy[j] = Dual(y[s.global[j]]);
+      ws.dyp[j] = Dual(s.differential[j] ? yp[s.global[j]] : 0.0);
+    }
+    // Column j of dF/dy + cj·dF/dy' is the derivative along y_j += ε, y'_j += cj·ε.
+    auto entry = s.jac.begin();
+    for (int c0 = 0; c0 < n && entry != s.jac.end(); c0 += kChunk) {
+      const int c1 = std::min(n, c0 + kChunk);
+      if (entry->local_var >= c1) continue;  // no Jacobian entries in this chunk
+      for (int j = c0; j < c1; ++j) {
+        ws.dy[j].t.d[j - c0] = 1.0;
+        if (s.differential[j]) ws.dyp[j].t.d[j - c0] = cj;
+      }
+      Eval<Dual> x(ws.dy.data(), ws.dyp.data(), t);
+      Residual<Dual> res(ws.dr.data());
+      for (int i = 0; i < m; ++i) ws.dr[i] = Dual(0.0);
+      s.component->residual(x, res);
+      for (; entry != s.jac.end() && entry->local_var < c1; ++entry)
+        values[entry->pos] += ws.dr[entry->local_eq].t.d[entry->local_var - c0];
+      for (int j = c0; j < c1; ++j) {
+        ws.dy[j].t.d[j - c0] = 0.0;
+        ws.dyp[j].t.d[j - c0] = 0.0;
+      }
+    }
+  }
+  for (const ConnectionSum& c : sums_)
+    for (int p : c.pos) values[p] = 1.0;
+}
+
+std::string StructureReport::to_text() const {
+  std::ostringstream s;
+  s << "model " << model_name << ": " << n_components << " components, " << n_nodes
+    << " connection sets (nodes), " << n_connections << " connections\n";
+  s << "unknowns:  " << n_unknowns << " (" << states.size() << " states, "
+    << n_unknowns - static_cast<int>(states.size()) << " algebraic)\n";
+  s << "equations: " << n_equations << " (kinematic " << n_kinematic << ", flow " << n_flow
+    << ", internal " << n_internal << ", connection sums " << n_connection << ")\n";
+  s << "states:";
+  if (states.empty()) s << " none";
+  for (const auto& x : states) s << " " << x;
+  s << "\nroots:";
+  if (roots.empty()) s << " none (every tree is held by World or Fixed)";
+  for (const auto& x : roots) s << " " << x;
+  s << "\nkinematic trees:\n";
+  for (const auto& x : trees) s << "  " << x << "\n";
+  s << "loops: " << (loops.empty() ? "none" : "") << "\n";
+  for (const auto& x : loops) s << "  " << x << "\n";
+  s << "structural index: " << index << "\n";
+  s << "BLT blocks: " << block_sizes.size() << ", sizes {";
+  if (block_sizes.size() <= 80) {
+    for (std::size_t i = 0; i < block_sizes.size(); ++i) s << (i ? "," : "") << block_sizes[i];
+    s << "}\n";
+  } else {
+    std::map<int, int> histogram;
+    for (int b : block_sizes) ++histogram[b];
+    bool first = true;
+    for (auto [size, count] : histogram) {
+      s << (first ? "" : ", ") << size << " x" << count;
+      first = false;
+    }
+    s << "} (size x count)\n";
+  }
+  s << "largest block: "
+    << (block_sizes.empty() ? 0 : *std::max_element(block_sizes.begin(), block_sizes.end()))
+    << "\n";
+  return s.str();
+}
+
+}  // namespace flexframe

@@ -1,0 +1,103 @@
+// core/dae.hpp — the assembled, immutable DAE F(t, y, y') = 0 and its exact sparse Jacobian.
+//
+// Produced by assemble() (core/assembler.hpp). Evaluations take a mutable Workspace, made once
+// by make_workspace(), so that the residual and Jacobian paths never allocate.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/component.hpp"
+
+namespace flexframe {
+
+class Model;
+
+/// What the structure analysis found; printed by `flexframe structure`.
+struct StructureReport {
+  std::string model_name;
+  int n_components = 0, n_nodes = 0, n_connections = 0;
+  int n_unknowns = 0, n_equations = 0;
+  int n_kinematic = 0, n_flow = 0, n_internal = 0, n_connection = 0;  ///< equations by kind
+  std::vector<std::string> states;                                    ///< differential variables
+  std::vector<std::string> roots;  ///< components that own rigid-body states
+  std::vector<std::string> trees;  ///< one line per kinematic tree: its source and members
+  std::vector<std::string> loops;  ///< loop cuts (none until closed loops are supported)
+  int index = 1;                   ///< structural differentiation index
+  std::vector<int> block_sizes;    ///< BLT blocks in solve order
+  std::string to_text() const;
+};
+
+class Dae {
+ public:
+  /// Scratch space for one evaluating thread; sized for the largest component.
+  struct Workspace {
+    std::vector<double> y, yp, r;
+    std::vector<Dual> dy, dyp, dr;
+  };
+
+  int size() const { return n_; }
+  int nnz() const { return static_cast<int>(row_index_.size()); }
+  const std::vector<std::string>& variable_names() const { return var_names_; }
+  const std::vector<std::string>& equation_names() const { return eq_names_; }
+  /// Per variable: is it a differential state (IDA's id = 1)?
+  const std::vector<bool>& differential() const { return differential_; }
+  /// Start values of y (y' starts at zero).
+  const std::vector<double>& start() const { return start_; }
+  /// Index of a variable by its name (any alias of a frame potential works), or -1.
+  int find(const std::string& name) const;
+  /// Owner component of equation i, for error messages.
+  const Component* equation_owner(int i) const;
+
+  /// CSC pattern of dF/dy + cj·dF/dy' (column pointers of size n + 1, row indices).
+  const std::vector<int>& column_start() const { return col_start_; }
+  const std::vector<int>& row_index() const { return row_index_; }
+
+  Workspace make_workspace() const;
+  /// r = F(t, y, y').
+  void residual(double t, const double* y, const double* yp, double* r, Workspace& ws) const;
+  /// values (CSC order) = dF/dy + cj·dF/dy', exact, by forward-mode AD per component.
+  void jacobian(double t, double cj, const double* y, const double* yp, double* values,
+                Workspace& ws) const;
+
+  /// Recorded outputs: every frame's potentials and flows (aliases included) and every internal
+  /// variable, named Modelica-style with 1-based indices.
+  const std::vector<std::string>& output_names() const { return output_names_; }
+  const std::vector<int>& output_variables() const { return output_vars_; }
+
+  const StructureReport& structure() const { return report_; }
+
+ private:
+  friend class Assembler;
+  struct JacEntry {
+    int local_eq, local_var, pos;
+  };
+  struct Slot {
+    const Component* component;
+    std::vector<int> global;  ///< local variable -> global variable
+    std::vector<bool> differential;
+    int eq_offset = 0;
+    std::vector<JacEntry> jac;  ///< sorted by local_var
+  };
+  struct ConnectionSum {
+    std::vector<int> flows;  ///< first flow variable (f[1]) of each frame of the set
+    int eq_offset = 0;
+    std::vector<int> pos;  ///< CSC position of each (equation k, frame j): 6 per frame
+  };
+
+  int n_ = 0;
+  std::vector<Slot> slots_;
+  std::vector<ConnectionSum> sums_;
+  std::vector<std::string> var_names_, eq_names_;
+  std::vector<const Component*> eq_owner_;
+  std::vector<bool> differential_;
+  std::vector<double> start_;
+  std::vector<int> col_start_, row_index_;
+  std::vector<std::string> output_names_;
+  std::vector<int> output_vars_;
+  std::vector<std::pair<std::string, int>> aliases_;  ///< sorted alias name -> variable
+  int max_local_ = 0, max_eq_ = 0;
+  StructureReport report_;
+};
+
+}  // namespace flexframe

@@ -1,0 +1,46 @@
+// core/model.hpp — a set of components and the connections between their frames.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/component.hpp"
+#include "core/errors.hpp"
+
+namespace flexframe {
+
+/// Components plus connect() statements. Build it, then hand it to assemble() (core/assembler.hpp).
+/// The Model owns its components; a Dae assembled from it refers to them and must not outlive it.
+class Model {
+ public:
+  /// Adds a component of type C constructed as C(name, args...).
+  /// @throws ModelError if the name is empty, not an identifier, or already used.
+  template <class C, class... Args>
+  C& add(const std::string& name, Args&&... args) {
+    check_new_name(name);
+    auto c = std::make_unique<C>(name, std::forward<Args>(args)...);
+    C& ref = *c;
+    components_.push_back(std::move(c));
+    return ref;
+  }
+
+  /// Joins two frames: their potentials become identical, their flows sum to zero.
+  /// @throws ModelError if a frame belongs to no component of this model, or a == b.
+  void connect(const Frame& a, const Frame& b);
+
+  const std::vector<std::unique_ptr<Component>>& components() const { return components_; }
+  const std::vector<std::pair<const Frame*, const Frame*>>& connections() const {
+    return connections_;
+  }
+  /// The component called `name`, or nullptr.
+  Component* find(const std::string& name) const;
+
+ private:
+  void check_new_name(const std::string& name) const;
+  std::vector<std::unique_ptr<Component>> components_;
+  std::vector<std::pair<const Frame*, const Frame*>> connections_;
+};
+
+}  // namespace flexframe

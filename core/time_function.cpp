@@ -1,0 +1,111 @@
+#include "core/time_function.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/errors.hpp"
+
+namespace flexframe {
+
+namespace {
+constexpr double kTwoPi = 6.283185307179586476925;
+}
+
+TimeFunction TimeFunction::constant(double c) {
+  TimeFunction f;
+  f.offset_ = c;
+  return f;
+}
+
+TimeFunction TimeFunction::step(double height, double t0, double offset) {
+  TimeFunction f;
+  f.kind_ = Kind::kStep;
+  f.a_ = height;
+  f.t0_ = t0;
+  f.offset_ = offset;
+  return f;
+}
+
+TimeFunction TimeFunction::ramp(double height, double duration, double t0, double offset) {
+  if (!(duration > 0.0))
+    throw ParameterError("ramp.duration: must be positive (" + std::to_string(duration) + ")");
+  TimeFunction f;
+  f.kind_ = Kind::kRamp;
+  f.a_ = height;
+  f.b_ = duration;
+  f.t0_ = t0;
+  f.offset_ = offset;
+  return f;
+}
+
+TimeFunction TimeFunction::sine(double amplitude, double freq, double phase, double offset,
+                                double t0) {
+  TimeFunction f;
+  f.kind_ = Kind::kSine;
+  f.a_ = amplitude;
+  f.b_ = freq;
+  f.c_ = phase;
+  f.offset_ = offset;
+  f.t0_ = t0;
+  return f;
+}
+
+double TimeFunction::value(double t) const {
+  switch (kind_) {
+    case Kind::kConstant:
+      return offset_;
+    case Kind::kStep:
+      return t < t0_ ? offset_ : offset_ + a_;
+    case Kind::kRamp:
+      if (t < t0_) return offset_;
+      if (t > t0_ + b_) return offset_ + a_;
+      return offset_ + a_ * (t - t0_) / b_;
+    case Kind::kSine:
+      if (t < t0_) return offset_;
+      return offset_ + a_ * std::sin(kTwoPi * b_ * (t - t0_) + c_);
+  }
+  return 0.0;
+}
+
+double TimeFunction::first(double t) const {
+  switch (kind_) {
+    case Kind::kConstant:
+    case Kind::kStep:
+      return 0.0;
+    case Kind::kRamp:
+      return (t < t0_ || t > t0_ + b_) ? 0.0 : a_ / b_;
+    case Kind::kSine:
+      if (t < t0_) return 0.0;
+      return a_ * kTwoPi * b_ * std::cos(kTwoPi * b_ * (t - t0_) + c_);
+  }
+  return 0.0;
+}
+
+double TimeFunction::second(double t) const {
+  if (kind_ != Kind::kSine || t < t0_) return 0.0;
+  const double w = kTwoPi * b_;
+  return -a_ * w * w * std::sin(w * (t - t0_) + c_);
+}
+
+std::string TimeFunction::describe() const {
+  std::ostringstream s;
+  switch (kind_) {
+    case Kind::kConstant:
+      s << "constant(" << offset_ << ")";
+      break;
+    case Kind::kStep:
+      s << "step(height=" << a_ << ", t0=" << t0_ << " s, offset=" << offset_ << ")";
+      break;
+    case Kind::kRamp:
+      s << "ramp(height=" << a_ << ", duration=" << b_ << " s, t0=" << t0_
+        << " s, offset=" << offset_ << ")";
+      break;
+    case Kind::kSine:
+      s << "sine(amplitude=" << a_ << ", freq=" << b_ << " Hz, phase=" << c_
+        << " rad, offset=" << offset_ << ", t0=" << t0_ << " s)";
+      break;
+  }
+  return s.str();
+}
+
+}  // namespace flexframe

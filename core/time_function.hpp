@@ -1,0 +1,37 @@
+// core/time_function.hpp — scalar functions of time with exact first and second derivatives.
+//
+// Used for prescribed joint motion s(t), ṡ(t), s̈(t) and for driving forces and torques.
+#pragma once
+
+#include <string>
+
+namespace flexframe {
+
+/// f(t) of one of a few standard shapes. Value semantics, no allocation when evaluated.
+class TimeFunction {
+ public:
+  /// f = c
+  static TimeFunction constant(double c);
+  /// f = offset for t < t0, offset + height after (derivatives zero: a jump, for loads only)
+  static TimeFunction step(double height, double t0 = 0.0, double offset = 0.0);
+  /// linear from offset at t0 to offset + height at t0 + duration, constant outside [duration > 0]
+  static TimeFunction ramp(double height, double duration, double t0 = 0.0, double offset = 0.0);
+  /// f = offset + amplitude·sin(2π·freq·(t − t0) + phase) for t ≥ t0, offset before [freq in Hz]
+  static TimeFunction sine(double amplitude, double freq, double phase = 0.0, double offset = 0.0,
+                           double t0 = 0.0);
+
+  TimeFunction() = default;  // the zero function
+
+  double value(double t) const;
+  double first(double t) const;   ///< df/dt
+  double second(double t) const;  ///< d²f/dt²
+  /// A one-line description, e.g. "sine(amplitude=0.1, freq=10 Hz)".
+  std::string describe() const;
+
+ private:
+  enum class Kind { kConstant, kStep, kRamp, kSine };
+  Kind kind_ = Kind::kConstant;
+  double a_ = 0.0, b_ = 0.0, c_ = 0.0, offset_ = 0.0, t0_ = 0.0;
+};
+
+}  // namespace flexframe

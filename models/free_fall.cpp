@@ -1,0 +1,42 @@
+// models/free_fall.cpp — FreeFall: a free rigid body (the root of its tree, six rigid states)
+// thrown with initial velocity and spin under gravity.
+//
+// Closed form: r_0(t) = r0 + v0·t + ½·g·t²; angular momentum about the centre of mass, resolved
+// in world, R_WF·I·w, is constant, and so is the rotational kinetic energy ½·wᵀ·I·w.
+#include "components/fixed.hpp"
+#include "components/rigid_body.hpp"
+#include "models/registry.hpp"
+
+namespace flexframe {
+
+ModelSpec free_fall_spec() {
+  SolverOptions o;
+  o.t_end = 2.0;
+  o.dt_out = 1e-2;
+  return {
+      "FreeFall",
+      "free rigid body (its own root) with initial velocity and spin about all three axes",
+      {{"m", 2.0, "kg", "mass"},
+       {"Ixx", 0.1, "kg.m2", "principal moment about frame_a x (frame_a at the centre of mass)"},
+       {"Iyy", 0.2, "kg.m2", "principal moment about frame_a y"},
+       {"Izz", 0.25, "kg.m2", "principal moment about frame_a z"},
+       {"vx", 1.0, "m/s", "initial velocity, world x"},
+       {"vy", 5.0, "m/s", "initial velocity, world y (up)"},
+       {"vz", 0.0, "m/s", "initial velocity, world z"},
+       {"wx", 0.5, "rad/s", "initial spin about frame_a x"},
+       {"wy", 4.0, "rad/s", "initial spin about frame_a y (the unstable middle axis)"},
+       {"wz", 0.5, "rad/s", "initial spin about frame_a z"}},
+      o,
+      [](Model& m, const ParamValues& p) {
+        m.add<World>("world");
+        RigidBody::Params b;
+        b.mass.m = p("m");
+        b.mass.r_CM = Vec3d::Zero();
+        b.mass.I = Vec3d(p("Ixx"), p("Iyy"), p("Izz")).asDiagonal();
+        b.start.v_0 = Vec3d(p("vx"), p("vy"), p("vz"));
+        b.start.w_a = Vec3d(p("wx"), p("wy"), p("wz"));
+        m.add<RigidBody>("body", b);
+      }};
+}
+
+}  // namespace flexframe

@@ -1,0 +1,181 @@
+#include "solver/ida_solver.hpp"
+
+#include <ida/ida.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_klu.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+#include "core/errors.hpp"
+#include "solver/newton.hpp"
+#include "solver/sundials_handles.hpp"
+
+namespace flexframe {
+
+using namespace detail;
+
+namespace {
+
+/// Everything the C callbacks need.
+struct Problem {
+  const Dae* dae;
+  Dae::Workspace ws;
+  std::string error;  ///< exception text or IDA's last message
+};
+
+int residual_cb(realtype t, N_Vector yy, N_Vector yp, N_Vector rr, void* user) {
+  auto* p = static_cast<Problem*>(user);
+  try {
+    double* r = N_VGetArrayPointer(rr);
+    p->dae->residual(t, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), r, p->ws);
+    for (int i = 0; i < p->dae->size(); ++i)
+      if (!std::isfinite(r[i])) return 1;  // recoverable: IDA retries with a smaller step
+    return 0;
+  } catch (const std::exception& e) {
+    p->error = e.what();
+    return -1;
+  }
+}
+
+int jacobian_cb(realtype t, realtype cj, N_Vector yy, N_Vector yp, N_Vector, SUNMatrix J,
+                void* user, N_Vector, N_Vector, N_Vector) {
+  auto* p = static_cast<Problem*>(user);
+  try {
+    load_pattern(*p->dae, J);
+    p->dae->jacobian(t, cj, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), SM_DATA_S(J), p->ws);
+    return 0;
+  } catch (const std::exception& e) {
+    p->error = e.what();
+    return -1;
+  }
+}
+
+void error_cb(int, const char* module, const char* function, char* msg, void* user) {
+  auto* p = static_cast<Problem*>(user);
+  p->error = std::string(module) + "." + function + ": " + msg;
+}
+
+std::vector<double> residual_at(const Dae& dae, double t, const double* y, const double* yp) {
+  std::vector<double> r(dae.size());
+  auto ws = dae.make_workspace();
+  dae.residual(t, y, yp, r.data(), ws);
+  return r;
+}
+
+void check_options(const SolverOptions& o) {
+  auto fail = [](const std::string& what, double v) {
+    std::ostringstream s;
+    s << "solver." << what << " (" << v << ")";
+    throw ParameterError(s.str());
+  };
+  if (!(o.t_end > o.t_start)) fail("t_end: must be greater than t_start", o.t_end);
+  if (!(o.dt_out > 0.0)) fail("dt_out: output interval must be positive", o.dt_out);
+  if (!(o.rtol > 0.0) || o.rtol >= 1.0) fail("rtol: must lie in (0, 1)", o.rtol);
+  if (!(o.atol > 0.0)) fail("atol: must be positive", o.atol);
+  if (o.max_step < 0.0) fail("max_step: must not be negative", o.max_step);
+  if (o.max_steps <= 0) fail("max_steps: must be positive", static_cast<double>(o.max_steps));
+}
+
+}  // namespace
+
+std::string SolverStats::to_text() const {
+  std::ostringstream s;
+  s << "steps " << steps << ", residual evaluations " << residual_evals << ", Jacobian evaluations "
+    << jacobian_evals << ", linear solver setups " << linear_setups << ", Newton iterations "
+    << nonlinear_iterations << ", Newton failures " << nonlinear_failures
+    << ", error test failures " << error_test_failures << ", outputs " << outputs << ", last step "
+    << last_step << " s";
+  return s.str();
+}
+
+SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& output) {
+  check_options(o);
+  const int n = dae.size();
+  // Newton to full precision first (also gives the algebraic y' IDA's predictor starts from);
+  // IDACalcIC then confirms them.
+  std::vector<double> y0 = dae.start(), yp0(n, 0.0);
+  consistent_initial_values(dae, o.t_start, y0, yp0);
+  Context ctx = make_context();
+  Vector y(N_VNew_Serial(n, ctx.get())), yp(N_VNew_Serial(n, ctx.get())),
+      id(N_VNew_Serial(n, ctx.get()));
+  for (int i = 0; i < n; ++i) {
+    NV_Ith_S(y.get(), i) = y0[i];
+    NV_Ith_S(yp.get(), i) = yp0[i];
+    NV_Ith_S(id.get(), i) = dae.differential()[i] ? 1.0 : 0.0;
+  }
+  Problem problem{&dae, dae.make_workspace(), {}};
+  Ida mem(IDACreate(ctx.get()));
+  void* ida = mem.get();
+  Matrix J(SUNSparseMatrix(n, n, dae.nnz(), CSC_MAT, ctx.get()));
+  load_pattern(dae, J.get());
+  LinearSolver ls(SUNLinSol_KLU(y.get(), J.get(), ctx.get()));
+  if (!ida || !J || !ls) throw SolverError("could not create the IDA solver");
+  int flag = IDAInit(ida, residual_cb, o.t_start, y.get(), yp.get());
+  flag |= IDASetUserData(ida, &problem);
+  flag |= IDASetErrHandlerFn(ida, error_cb, &problem);
+  flag |= IDASStolerances(ida, o.rtol, o.atol);
+  flag |= IDASetLinearSolver(ida, ls.get(), J.get());
+  flag |= IDASetJacFn(ida, jacobian_cb);
+  flag |= IDASetId(ida, id.get());
+  flag |= IDASetMaxNumSteps(ida, o.max_steps);
+  flag |= IDASetStopTime(ida, o.t_end);
+  if (o.max_step > 0.0) flag |= IDASetMaxStep(ida, o.max_step);
+  if (flag != IDA_SUCCESS) throw SolverError("IDA set-up failed: " + problem.error);
+
+  const double t_first = o.t_start + std::min(o.dt_out, o.t_end - o.t_start);
+  flag = IDACalcIC(ida, IDA_YA_YDP_INIT, t_first);
+  if (flag < 0) {
+    const auto r = residual_at(dae, o.t_start, NV_DATA_S(y.get()), NV_DATA_S(yp.get()));
+    throw SolverError(
+        "consistent initial values not found at t = " + std::to_string(o.t_start) + " s (" +
+        IDAGetReturnFlagName(flag) + "): " + problem.error +
+        "; largest residuals at the start values: " + largest(dae.equation_names(), r, 5));
+  }
+  IDAGetConsistentIC(ida, y.get(), yp.get());
+  SolverStats stats;
+  output(o.t_start, NV_DATA_S(y.get()), NV_DATA_S(yp.get()));
+  ++stats.outputs;
+
+  const double span = o.t_end - o.t_start;
+  for (long k = 1;; ++k) {
+    double t_out = o.t_start + static_cast<double>(k) * o.dt_out;
+    if (t_out > o.t_end - 1e-9 * o.dt_out) t_out = o.t_end;
+    double t_ret = 0.0;
+    flag = IDASolve(ida, t_out, &t_ret, y.get(), yp.get(), IDA_NORMAL);
+    if (flag < 0) {
+      Vector ewt(N_VNew_Serial(n, ctx.get())), ele(N_VNew_Serial(n, ctx.get()));
+      IDAGetErrWeights(ida, ewt.get());
+      IDAGetEstLocalErrors(ida, ele.get());
+      std::vector<double> weighted(n);
+      for (int i = 0; i < n; ++i) weighted[i] = NV_Ith_S(ewt.get(), i) * NV_Ith_S(ele.get(), i);
+      double t_fail = 0.0;
+      IDAGetCurrentTime(ida, &t_fail);
+      std::ostringstream s;
+      s << "IDA failed at t = " << t_fail << " s with " << IDAGetReturnFlagName(flag) << " ("
+        << flag << "): " << problem.error
+        << "; largest weighted local errors: " << largest(dae.variable_names(), weighted, 5);
+      throw SolverError(s.str());
+    }
+    output(t_ret, NV_DATA_S(y.get()), NV_DATA_S(yp.get()));
+    ++stats.outputs;
+    if (t_out >= o.t_end || t_ret >= o.t_start + span) break;
+  }
+  long nre = 0, nje = 0;
+  IDAGetNumSteps(ida, &stats.steps);
+  IDAGetNumResEvals(ida, &nre);
+  IDAGetNumJacEvals(ida, &nje);
+  IDAGetNumLinSolvSetups(ida, &stats.linear_setups);
+  IDAGetNumNonlinSolvIters(ida, &stats.nonlinear_iterations);
+  IDAGetNumNonlinSolvConvFails(ida, &stats.nonlinear_failures);
+  IDAGetNumErrTestFails(ida, &stats.error_test_failures);
+  IDAGetLastStep(ida, &stats.last_step);
+  stats.residual_evals = nre;
+  stats.jacobian_evals = nje;
+  return stats;
+}
+
+}  // namespace flexframe

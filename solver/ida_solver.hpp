@@ -1,0 +1,62 @@
+// solver/ida_solver.hpp — integrates a Dae with SUNDIALS IDA (variable-order BDF) and the KLU
+// sparse direct solver on the exact AD Jacobian; and the static-equilibrium solve.
+//
+// This folder is the only code that includes SUNDIALS.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/dae.hpp"
+
+namespace flexframe {
+
+struct SolverOptions {
+  double t_start = 0.0;   ///< [s]
+  double t_end = 1.0;     ///< [s], > t_start
+  double dt_out = 1e-2;   ///< output interval [s], > 0; output is interpolated, never limits steps
+  double rtol = 1e-6;     ///< relative tolerance, > 0
+  double atol = 1e-8;     ///< absolute tolerance, > 0
+  double max_step = 0.0;  ///< largest step [s]; 0 = no limit
+  long max_steps = 1000000;  ///< steps allowed in the whole run
+};
+
+struct SolverStats {
+  long steps = 0, residual_evals = 0, jacobian_evals = 0, linear_setups = 0;
+  long nonlinear_iterations = 0, nonlinear_failures = 0, error_test_failures = 0;
+  int outputs = 0;
+  double last_step = 0.0;
+  std::string to_text() const;
+};
+
+/// Called at t_start and at every output time with y(t) and y'(t) (size dae.size()).
+using OutputFn = std::function<void(double t, const double* y, const double* yp)>;
+
+/// Consistent initial values (IDACalcIC: algebraic y and differential y' from the differential y
+/// of dae.start()), then integration to t_end with output every dt_out.
+/// @throws ParameterError for invalid options; SolverError when IDA fails: the message gives the
+///   time, IDA's return code and the variables with the largest weighted local error. Outputs up
+///   to the failure have already been delivered.
+SolverStats simulate(const Dae& dae, const SolverOptions& options, const OutputFn& output);
+
+struct StaticOptions {
+  double time = 0.0;   ///< time at which loads and prescribed motions are evaluated [s]
+  double tol = 1e-10;  ///< on the max-norm of the residual, relative to its initial size or 1
+  int max_iterations = 50;
+};
+
+struct StaticResult {
+  std::vector<double> y;
+  int iterations = 0;
+  double residual_norm = 0.0;
+};
+
+/// Static equilibrium: y' = 0 (nothing moves), Newton with KLU on F(t, y, 0) = 0 from y_guess
+/// (dae.start() when empty), with a backtracking line search.
+/// @throws SolverError when the Jacobian is singular (e.g. a free body has no equilibrium) or
+///   Newton does not converge, naming the equations with the largest residual.
+StaticResult solve_static(const Dae& dae, const StaticOptions& options = {},
+                          std::vector<double> y_guess = {});
+
+}  // namespace flexframe

@@ -1,0 +1,135 @@
+// The command line end to end: run, structure, params, and its error messages.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "tests/support.hpp"
+
+namespace flexframe {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+struct Output {
+  int status;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Output flexframe(const std::string& args) {
+  const std::string base = ::testing::TempDir() + "cli_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string cmd =
+      std::string(FLEXFRAME_EXE) + " " + args + " >" + base + ".out 2>" + base + ".err";
+  const int status = std::system(cmd.c_str());
+  return {WEXITSTATUS(status), slurp(base + ".out"), slurp(base + ".err")};
+}
+
+/// Splits one CSV line, honouring double quotes.
+std::vector<std::string> fields(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      out.emplace_back();
+    else
+      out.back() += c;
+  }
+  return out;
+}
+
+/// Columns `names` of a CSV file, and its time column.
+std::map<std::string, std::vector<double>> read_csv(const std::string& path,
+                                                    const std::vector<std::string>& names) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  const auto header = fields(line);
+  std::map<std::string, std::vector<double>> out;
+  std::vector<std::pair<std::string, std::size_t>> wanted{{"time", 0}};
+  for (const auto& n : names) {
+    auto it = std::find(header.begin(), header.end(), n);
+    EXPECT_NE(it, header.end()) << n;
+    if (it != header.end()) wanted.emplace_back(n, it - header.begin());
+  }
+  while (std::getline(in, line)) {
+    const auto f = fields(line);
+    for (const auto& [n, i] : wanted) out[n].push_back(std::stod(f.at(i)));
+  }
+  return out;
+}
+
+const char* kTight = " --set phi0=60 --t-end 5 --rtol 1e-10 --atol 1e-12 --dt-out 1e-3";
+
+TEST(Cli, RunPendulumGivesTheEllipticPeriod) {
+  const std::string csv = ::testing::TempDir() + "cli_pendulum.csv";
+  const Output o = flexframe(std::string("run Pendulum") + kTight + " --out " + csv);
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_THAT(o.out, AllOf(HasSubstr("steps"), HasSubstr("Jacobian evaluations")));
+  const auto c = read_csv(csv, {"rev.phi", "rev.w", "body.frame_a.r_0[1]"});
+  ASSERT_EQ(c.at("time").size(), 5001u);
+  const auto crossings =
+      test::downward_zero_crossings(c.at("time"), c.at("rev.phi"), c.at("rev.w"));
+  ASSERT_GE(crossings.size(), 2u);
+  const double T = 4.0 * std::sqrt(1.0 / 9.81) * test::elliptic_K(0.5);  // sin(60°/2) = 0.5
+  EXPECT_NEAR((crossings[1] - crossings[0]) / T, 1.0, 1e-6);
+}
+
+TEST(Cli, ReversedPendulumHasTheSameHistory) {
+  const std::string a = ::testing::TempDir() + "cli_fwd.csv",
+                    b = ::testing::TempDir() + "cli_rev.csv";
+  ASSERT_EQ(flexframe(std::string("run Pendulum") + kTight + " --out " + a).status, 0);
+  ASSERT_EQ(flexframe(std::string("run ReversedPendulum") + kTight + " --out " + b).status, 0);
+  const auto pa = read_csv(a, {"rev.phi"}).at("rev.phi"),
+             pb = read_csv(b, {"rev.phi"}).at("rev.phi");
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t k = 0; k < pa.size(); ++k) ASSERT_NEAR(pa[k], pb[k], 1e-9) << "row " << k;
+}
+
+TEST(Cli, StructureNamesTheStatesAndTheIndex) {
+  const Output o = flexframe("structure Pendulum");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_THAT(o.out, AllOf(HasSubstr("states: rev.phi rev.w"), HasSubstr("structural index: 1"),
+                           HasSubstr("BLT blocks")));
+}
+
+TEST(Cli, ListAndParams) {
+  EXPECT_THAT(flexframe("list").out,
+              AllOf(HasSubstr("Pendulum"), HasSubstr("FreeFall"), HasSubstr("SlidingMass")));
+  EXPECT_THAT(flexframe("params Pendulum").out, AllOf(HasSubstr("phi0"), HasSubstr("deg")));
+}
+
+TEST(Cli, UnknownParameterListsTheValidOnes) {
+  const Output o = flexframe("run Pendulum --set lenght=2 --out /dev/null");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_THAT(o.err, AllOf(HasSubstr("lenght"), HasSubstr("phi0"), HasSubstr("L")));
+}
+
+TEST(Cli, BadValuesAndUnknownModelsAreExplained) {
+  EXPECT_THAT(flexframe("run Pendulum --set phi0=abc").err, HasSubstr("not a number"));
+  const Output o = flexframe("run Pendulm");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_THAT(o.err, AllOf(HasSubstr("Pendulm"), HasSubstr("Pendulum")));
+  EXPECT_NE(flexframe("run Pendulum --t-end -1").status, 0);
+}
+
+TEST(Cli, StaticSolveOfADampedPendulum) {
+  const Output o = flexframe("static Pendulum --set phi0=30 --set d=1");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_THAT(o.out, HasSubstr("rev.phi = 0"));
+}
+
+}  // namespace
+}  // namespace flexframe

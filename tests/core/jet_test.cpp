@@ -1,0 +1,73 @@
+// Forward-mode AD scalars: derivatives against closed forms, structure against by-hand sets.
+#include "core/jet.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/math.hpp"
+
+namespace flexframe {
+namespace {
+
+Dual seeded(double v, int direction) {
+  Dual x(v);
+  x.t.seed(direction);
+  return x;
+}
+
+TEST(Jet, ChainRuleMatchesClosedForms) {
+  const double a = 0.7, b = -1.3;
+  const Dual x = seeded(a, 0), y = seeded(b, 1);
+  // f = sin(x)·y² / (1 + x²) + exp(x·y) − sqrt(x) + atan2(y, x)
+  const Dual f = sin(x) * y * y / (1.0 + x * x) + exp(x * y) - sqrt(x) + atan2(y, x);
+  const double q = 1.0 + a * a;
+  const double df_dx = std::cos(a) * b * b / q - std::sin(a) * b * b * 2.0 * a / (q * q) +
+                       b * std::exp(a * b) - 0.5 / std::sqrt(a) - b / (a * a + b * b);
+  const double df_dy = 2.0 * std::sin(a) * b / q + a * std::exp(a * b) + a / (a * a + b * b);
+  EXPECT_NEAR(f.t.d[0], df_dx, 1e-14);
+  EXPECT_NEAR(f.t.d[1], df_dy, 1e-14);
+  EXPECT_EQ(f.t.d[2], 0.0);
+}
+
+TEST(Jet, PowLogCosTanAndCompoundAssignment) {
+  const double a = 1.7;
+  Dual x = seeded(a, 3);
+  Dual g = pow(x, 2.5) + log(x) + cos(x) + tan(x);
+  g *= 2.0;
+  g -= x;
+  g /= 3.0;
+  const double c = std::cos(a);
+  const double expected =
+      (2.0 * (2.5 * std::pow(a, 1.5) + 1.0 / a - std::sin(a) + 1.0 / (c * c)) - 1.0) / 3.0;
+  EXPECT_NEAR(g.t.d[3], expected, 1e-13);
+}
+
+TEST(Jet, DepKeepsStructuralDependenceThroughZeroCoefficients) {
+  Dep x(0.0), y(2.0);
+  x.t.seed(0);
+  y.t.seed(1);
+  const Dep p = x * y;  // ∂p/∂y = x = 0 numerically, yet p depends on y structurally
+  EXPECT_TRUE(p.t.depends_on(0));
+  EXPECT_TRUE(p.t.depends_on(1));
+  const Dep s = sin(x) * 0.0 + 3.0;  // a zero factor does not remove the dependence either
+  EXPECT_TRUE(s.t.depends_on(0));
+  EXPECT_FALSE(s.t.depends_on(1));
+}
+
+TEST(Jet, WorksInsideEigenExpressions) {
+  Vec3<Dual> v(seeded(1.0, 0), seeded(2.0, 1), seeded(3.0, 2));
+  const Mat3d m = (Mat3d() << 1, 2, 0, 0, 1, 4, 5, 0, 1).finished();
+  const Vec3<Dual> mv = m * v;  // derivative of m·v with respect to v is m
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(mv(i).t.d[j], m(i, j));
+  const Dual n2 = v.squaredNorm();  // d|v|²/dv = 2v
+  EXPECT_EQ(n2.t.d[0], 2.0);
+  EXPECT_EQ(n2.t.d[2], 6.0);
+  const Vec3<Dual> c = v.cross(Vec3d(0, 0, 1).cast<Dual>());  // (v2, −v1, 0)
+  EXPECT_EQ(c(0).t.d[1], 1.0);
+  EXPECT_EQ(c(1).t.d[0], -1.0);
+}
+
+}  // namespace
+}  // namespace flexframe

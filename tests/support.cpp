@@ -1,0 +1,97 @@
+#include "tests/support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+namespace flexframe::test {
+
+double Trajectory::operator()(const std::string& name, std::size_t k) const {
+  const int i = dae->find(name);
+  EXPECT_GE(i, 0) << "no variable " << name;
+  return i < 0 ? NAN : y.at(k)[i];
+}
+
+std::vector<double> Trajectory::series(const std::string& name) const {
+  std::vector<double> s;
+  for (std::size_t k = 0; k < t.size(); ++k) s.push_back((*this)(name, k));
+  return s;
+}
+
+Assembled assemble_named(const std::string& name,
+                         const std::vector<std::pair<std::string, double>>& sets) {
+  const ModelSpec& spec = find_model(name);
+  auto model = build_model(spec, resolve_params(spec, sets));
+  Dae dae = assemble(*model, spec.name);
+  return {std::move(model), std::move(dae)};
+}
+
+Trajectory simulate_into_memory(const Dae& dae, const SolverOptions& o) {
+  Trajectory tr;
+  tr.dae = &dae;
+  const int n = dae.size();
+  tr.stats = simulate(dae, o, [&](double t, const double* y, const double* yp) {
+    tr.t.push_back(t);
+    tr.y.emplace_back(y, y + n);
+    tr.yp.emplace_back(yp, yp + n);
+  });
+  return tr;
+}
+
+std::vector<double> downward_zero_crossings(const std::vector<double>& t,
+                                            const std::vector<double>& x,
+                                            const std::vector<double>& xd) {
+  std::vector<double> out;
+  for (std::size_t k = 0; k + 1 < t.size(); ++k) {
+    if (!(x[k] > 0.0 && x[k + 1] <= 0.0)) continue;
+    const double h = t[k + 1] - t[k];
+    auto hermite = [&](double s) {
+      const double s2 = s * s, s3 = s2 * s;
+      return (2 * s3 - 3 * s2 + 1) * x[k] + (s3 - 2 * s2 + s) * h * xd[k] +
+             (-2 * s3 + 3 * s2) * x[k + 1] + (s3 - s2) * h * xd[k + 1];
+    };
+    double a = 0.0, b = 1.0;
+    for (int i = 0; i < 80; ++i) {
+      const double m = 0.5 * (a + b);
+      (hermite(m) > 0.0 ? a : b) = m;
+    }
+    out.push_back(t[k] + 0.5 * (a + b) * h);
+  }
+  return out;
+}
+
+double jacobian_mismatch(const Dae& dae, double t, double cj, const std::vector<double>& y,
+                         const std::vector<double>& yp) {
+  const int n = dae.size();
+  auto ws = dae.make_workspace();
+  std::vector<double> values(dae.nnz());
+  dae.jacobian(t, cj, y.data(), yp.data(), values.data(), ws);
+  std::vector<double> dense(static_cast<std::size_t>(n) * n, 0.0);
+  for (int c = 0; c < n; ++c)
+    for (int p = dae.column_start()[c]; p < dae.column_start()[c + 1]; ++p)
+      dense[static_cast<std::size_t>(c) * n + dae.row_index()[p]] = values[p];
+  double worst = 0.0;
+  std::vector<double> yplus(y), ypplus(yp), yminus(y), ypminus(yp), rp(n), rm(n);
+  for (int c = 0; c < n; ++c) {
+    const double h = 1e-6 * (1.0 + std::abs(y[c]));
+    const bool d = dae.differential()[c];
+    yplus[c] += h;
+    yminus[c] -= h;
+    if (d) {
+      ypplus[c] += cj * h;
+      ypminus[c] -= cj * h;
+    }
+    dae.residual(t, yplus.data(), ypplus.data(), rp.data(), ws);
+    dae.residual(t, yminus.data(), ypminus.data(), rm.data(), ws);
+    for (int r = 0; r < n; ++r) {
+      const double fd = (rp[r] - rm[r]) / (2 * h);
+      worst = std::max(
+          worst, std::abs(dense[static_cast<std::size_t>(c) * n + r] - fd) / (1.0 + std::abs(fd)));
+    }
+    yplus[c] = yminus[c] = y[c];
+    ypplus[c] = ypminus[c] = yp[c];
+  }
+  return worst;
+}
+
+}  // namespace flexframe::test

@@ -1,0 +1,59 @@
+// tests/support.hpp — helpers shared by the tests: run a model into memory, independent closed
+// forms, finite differences.
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/assembler.hpp"
+#include "models/registry.hpp"
+#include "solver/ida_solver.hpp"
+
+namespace flexframe::test {
+
+/// Complete elliptic integral of the first kind K(k), modulus k, by the arithmetic-geometric mean.
+inline double elliptic_K(double k) {
+  double a = 1.0, b = std::sqrt(1.0 - k * k);
+  for (int i = 0; i < 40; ++i) {
+    const double an = 0.5 * (a + b);
+    b = std::sqrt(a * b);
+    a = an;
+  }
+  return 3.14159265358979323846 / (2.0 * a);
+}
+
+/// A simulated trajectory held in memory.
+struct Trajectory {
+  std::vector<double> t;
+  std::vector<std::vector<double>> y, yp;
+  const Dae* dae = nullptr;
+  SolverStats stats;
+  /// Value of the variable `name` at output k. Fails the test if the name is unknown.
+  double operator()(const std::string& name, std::size_t k) const;
+  std::vector<double> series(const std::string& name) const;
+};
+
+/// A model built and assembled, kept alive together with its Dae.
+struct Assembled {
+  std::unique_ptr<Model> model;
+  Dae dae;
+};
+
+Assembled assemble_named(const std::string& name,
+                         const std::vector<std::pair<std::string, double>>& sets = {});
+Trajectory simulate_into_memory(const Dae& dae, const SolverOptions& o);
+
+/// Times where `x` crosses zero going downwards, located on the cubic Hermite interpolant
+/// through the samples and their derivatives `xd`.
+std::vector<double> downward_zero_crossings(const std::vector<double>& t,
+                                            const std::vector<double>& x,
+                                            const std::vector<double>& xd);
+
+/// Largest |J_ad − J_fd| / (1 + |J_fd|) over every (row, column), pattern and off-pattern, with
+/// J_fd the central difference of F along (e_j, cj·e_j) at (t, y, yp).
+double jacobian_mismatch(const Dae& dae, double t, double cj, const std::vector<double>& y,
+                         const std::vector<double>& yp);
+
+}  // namespace flexframe::test
