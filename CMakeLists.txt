@@ -56,7 +56,8 @@ add_library(flexframe_models
   models/registry.cpp
   models/pendulum.cpp
   models/free_fall.cpp
-  models/sliding_mass.cpp)
+  models/sliding_mass.cpp
+  models/pendulum_chain.cpp)
 target_link_libraries(flexframe_models PUBLIC flexframe_core)
 
 # ---- command line

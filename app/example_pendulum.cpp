@@ -29,7 +29,6 @@ int main() {
   o.t_end = 5.0;
   o.dt_out = 0.5;
   const int phi = dae.find("rev.phi");
-  simulate(dae, o, [&](double t, const double* y, const double*) {
-    std::printf("%g %g\n", t, y[phi]);
-  });
+  simulate(dae, o,
+           [&](double t, const double* y, const double*) { std::printf("%g %g\n", t, y[phi]); });
 }

@@ -70,9 +70,40 @@ int show_params(const std::string& name) {
 
 struct RunArgs {
   std::string model, out;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, vars;
   double t_end = -1, dt_out = -1, rtol = -1, atol = -1, max_step = -1;
+  long max_steps = -1;
 };
+
+/// Glob match with '*' (any run of characters) and '?' (one character).
+bool glob(const char* p, const char* s) {
+  if (*p == '\0') return *s == '\0';
+  if (*p == '*') return glob(p + 1, s) || (*s && glob(p, s + 1));
+  return *s && (*p == '?' || *p == *s) && glob(p + 1, s + 1);
+}
+
+/// The outputs whose names match one of `patterns` (all of them when there are none).
+std::pair<std::vector<std::string>, std::vector<int>> select_outputs(
+    const ff::Dae& dae, const std::vector<std::string>& patterns) {
+  std::vector<std::string> names;
+  std::vector<int> vars;
+  std::vector<bool> used(patterns.size(), false);
+  for (std::size_t k = 0; k < dae.output_names().size(); ++k) {
+    const std::string& n = dae.output_names()[k];
+    bool keep = patterns.empty();
+    for (std::size_t p = 0; p < patterns.size(); ++p)
+      if (glob(patterns[p].c_str(), n.c_str())) keep = used[p] = true;
+    if (!keep) continue;
+    names.push_back(n);
+    vars.push_back(dae.output_variables()[k]);
+  }
+  for (std::size_t p = 0; p < patterns.size(); ++p)
+    if (!used[p])
+      throw ff::ParameterError("--vars '" + patterns[p] +
+                               "': matches no variable; names look like rev.phi, "
+                               "body.frame_a.r_0[1] ('*' matches any run of characters)");
+  return {names, vars};
+}
 
 int run(const RunArgs& a) {
   Built b = build(a.model, a.sets);
@@ -82,11 +113,13 @@ int run(const RunArgs& a) {
   if (a.rtol >= 0) o.rtol = a.rtol;
   if (a.atol >= 0) o.atol = a.atol;
   if (a.max_step >= 0) o.max_step = a.max_step;
+  if (a.max_steps > 0) o.max_steps = a.max_steps;
   const std::string path = a.out.empty() ? b.spec->name + ".csv" : a.out;
-  ff::CsvWriter csv(path, b.dae.output_names(), b.dae.output_variables());
+  auto [names, columns] = select_outputs(b.dae, a.vars);
+  ff::CsvWriter csv(path, names, columns);
   std::cout << b.spec->name << ": " << b.dae.size() << " unknowns, "
             << b.dae.structure().states.size() << " states, t = " << o.t_start << " .. " << o.t_end
-            << " s, rtol " << o.rtol << ", atol " << o.atol << "\n";
+            << " s, rtol " << o.rtol << ", atol " << o.atol << std::endl;
   const auto start = std::chrono::steady_clock::now();
   ff::SolverStats stats;
   try {
@@ -98,8 +131,8 @@ int run(const RunArgs& a) {
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "wrote " << path << " (" << csv.rows() << " rows, "
-            << b.dae.output_names().size() + 1 << " columns)\n";
+  std::cout << "wrote " << path << " (" << csv.rows() << " rows, " << names.size() + 1
+            << " columns)\n";
   std::cout << stats.to_text() << "\n";
   std::cout << "wall time " << std::setprecision(4) << wall << " s (assembly excluded)\n";
   return 0;
@@ -116,8 +149,9 @@ int solve_static(const std::string& name, const std::vector<std::string>& sets, 
   ff::StaticOptions so;
   so.time = time;
   const ff::StaticResult r = ff::solve_static(b.dae, so);
-  std::cout << b.spec->name << ": static equilibrium at t = " << time << " s in " << r.iterations
-            << " Newton iterations, max residual " << r.residual_norm << "\n";
+  std::cout << b.spec->name << ": static equilibrium at t = " << time << " s after "
+            << r.pseudo_steps << " pseudo-time steps (" << r.newton_iterations
+            << " Newton iterations), max residual " << r.residual_norm << "\n";
   for (int i = 0; i < b.dae.size(); ++i)
     if (b.dae.differential()[i])
       std::cout << "  " << b.dae.variable_names()[i] << " = " << std::setprecision(12) << r.y[i]
@@ -146,6 +180,11 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--atol", ra.atol, "absolute tolerance")->check(CLI::PositiveNumber);
   run_cmd->add_option("--max-step", ra.max_step, "largest step [s]")->check(CLI::PositiveNumber);
   run_cmd->add_option("--set", ra.sets, "parameter NAME=VALUE (see `flexframe params MODEL`)");
+  run_cmd->add_option("--max-steps", ra.max_steps, "steps allowed in the whole run")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--vars", ra.vars,
+                      "record only variables matching these patterns ('*' wildcard), e.g. "
+                      "'rev.*' 'body.frame_a.r_0[*]'");
   run_cmd->add_option("--out", ra.out, "CSV file (default MODEL.csv)");
 
   std::vector<std::string> sets;

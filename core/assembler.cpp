@@ -1,6 +1,7 @@
 #include "core/assembler.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <map>
 #include <set>
 #include <sstream>
@@ -60,6 +61,29 @@ std::string join(const std::vector<std::string>& items, const std::string& sep,
   return s;
 }
 
+/// Name order with digit runs compared as numbers: rev2 < rev10.
+bool natural_less(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) &&
+        std::isdigit(static_cast<unsigned char>(b[j]))) {
+      std::size_t i1 = i, j1 = j;
+      while (i1 < a.size() && std::isdigit(static_cast<unsigned char>(a[i1]))) ++i1;
+      while (j1 < b.size() && std::isdigit(static_cast<unsigned char>(b[j1]))) ++j1;
+      const std::string da = a.substr(i, i1 - i), db = b.substr(j, j1 - j);
+      if (da.size() != db.size()) return da.size() < db.size();
+      if (da != db) return da < db;
+      i = i1;
+      j = j1;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
 /// The kinematic spanning forest over the nodes.
 struct Forest {
   explicit Forest(int n_nodes) : trees(n_nodes), adjacency(n_nodes) {}
@@ -111,8 +135,9 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   // does not depend on the order in which components were added or connections written.
   std::vector<Component*> components;
   for (const auto& c : model.components()) components.push_back(c.get());
-  std::sort(components.begin(), components.end(),
-            [](const Component* a, const Component* b) { return a->name() < b->name(); });
+  std::sort(components.begin(), components.end(), [](const Component* a, const Component* b) {
+    return natural_less(a->name(), b->name());
+  });
   report.n_components = static_cast<int>(components.size());
   report.n_connections = static_cast<int>(model.connections().size());
   if (components.empty()) throw ModelError(model_name + ": the model has no components");

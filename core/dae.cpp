@@ -93,7 +93,8 @@ std::string StructureReport::to_text() const {
     << ", internal " << n_internal << ", connection sums " << n_connection << ")\n";
   s << "states:";
   if (states.empty()) s << " none";
-  for (const auto& x : states) s << " " << x;
+  for (std::size_t i = 0; i < states.size() && i < 40; ++i) s << " " << states[i];
+  if (states.size() > 40) s << " ... (" << states.size() - 40 << " more)";
   s << "\nroots:";
   if (roots.empty()) s << " none (every tree is held by World or Fixed)";
   for (const auto& x : roots) s << " " << x;

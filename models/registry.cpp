@@ -12,7 +12,8 @@ double ParamValues::operator()(const std::string& name) const {
 
 const std::vector<ModelSpec>& models() {
   static const std::vector<ModelSpec> all = {pendulum_spec(), reversed_pendulum_spec(),
-                                             free_fall_spec(), sliding_mass_spec()};
+                                             free_fall_spec(), sliding_mass_spec(),
+                                             pendulum_chain_spec()};
   return all;
 }
 

@@ -55,5 +55,6 @@ ModelSpec pendulum_spec();
 ModelSpec reversed_pendulum_spec();
 ModelSpec free_fall_spec();
 ModelSpec sliding_mass_spec();
+ModelSpec pendulum_chain_spec();
 
 }  // namespace flexframe

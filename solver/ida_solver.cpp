@@ -145,6 +145,9 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
     double t_out = o.t_start + static_cast<double>(k) * o.dt_out;
     if (t_out > o.t_end - 1e-9 * o.dt_out) t_out = o.t_end;
     double t_ret = 0.0;
+    long taken = 0;
+    IDAGetNumSteps(ida, &taken);  // IDA's limit is per call; ours is for the whole run
+    IDASetMaxNumSteps(ida, std::max(1L, o.max_steps - taken));
     flag = IDASolve(ida, t_out, &t_ret, y.get(), yp.get(), IDA_NORMAL);
     if (flag < 0) {
       Vector ewt(N_VNew_Serial(n, ctx.get())), ele(N_VNew_Serial(n, ctx.get()));

@@ -41,19 +41,25 @@ using OutputFn = std::function<void(double t, const double* y, const double* yp)
 SolverStats simulate(const Dae& dae, const SolverOptions& options, const OutputFn& output);
 
 struct StaticOptions {
-  double time = 0.0;   ///< time at which loads and prescribed motions are evaluated [s]
-  double tol = 1e-10;  ///< on the max-norm of the residual, relative to its initial size or 1
-  int max_iterations = 50;
+  double time = 0.0;          ///< time at which loads and prescribed motions are evaluated [s]
+  double tol = 1e-10;         ///< on max|F(t, y, 0)|, relative to its initial size or 1
+  double pseudo_step = 1e-2;  ///< first pseudo-time step Δτ [s], > 0
+  int max_iterations = 500;   ///< pseudo-time steps
 };
 
 struct StaticResult {
   std::vector<double> y;
-  int iterations = 0;
-  double residual_norm = 0.0;
+  int pseudo_steps = 0;        ///< continuation steps taken
+  int newton_iterations = 0;   ///< Newton iterations over all steps
+  double residual_norm = 0.0;  ///< max |F(t, y, 0)| at y
 };
 
-/// Static equilibrium: y' = 0 (nothing moves), Newton with KLU on F(t, y, 0) = 0 from y_guess
-/// (dae.start() when empty), with a backtracking line search.
+/// Static equilibrium, "where does it settle": y' = 0 (nothing moves) and F(t, y, 0) = 0, from
+/// y_guess (dae.start() when empty). Newton with KLU inside pseudo-transient continuation: each
+/// step is a backward-Euler step of the model's own dynamics, F(t, y, (y − y_prev)/Δτ) = 0, which
+/// damps motion, and Δτ grows as the static residual falls (switched evolution relaxation) until
+/// the last steps are plain Newton on F(t, y, 0). So the solve lands on the stable equilibrium the
+/// motion would reach, not on whichever root is nearest (a pendulum at 170° hangs down).
 /// @throws SolverError when the Jacobian is singular (e.g. a free body has no equilibrium) or
 ///   Newton does not converge, naming the equations with the largest residual.
 StaticResult solve_static(const Dae& dae, const StaticOptions& options = {},

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,15 +18,27 @@ struct NewtonSystem {
 };
 
 struct NewtonOutcome {
+  bool converged = false;
   int iterations = 0;
-  double residual_norm = 0.0;
+  double residual_norm = 0.0;  ///< max |G| at the returned u
+  std::string failure;         ///< why it stopped, when not converged
 };
 
-/// Solves G(u) = 0 from u (updated in place) with a backtracking line search on max|G|; converged
-/// when max|G| <= tol·max(1, max|G(u0)|). `what` names the solve in error messages.
-/// @throws SolverError on a singular Jacobian or no convergence, naming the largest residuals.
-NewtonOutcome newton(const Dae& dae, const NewtonSystem& g, std::vector<double>& u, double tol,
-                     int max_iterations, const std::string& what);
+/// Newton with KLU on the pattern of one Dae; the KLU objects are made once and reused.
+class KluNewton {
+ public:
+  explicit KluNewton(const Dae& dae);
+  ~KluNewton();
+  /// Solves G(u) = 0 from u (updated in place) with a backtracking line search on max|G|;
+  /// converged when max|G| <= tol·max(1, max|G(u0)|). Never throws for a singular Jacobian or
+  /// non-convergence: the outcome says so.
+  NewtonOutcome solve(const NewtonSystem& g, std::vector<double>& u, double tol,
+                      int max_iterations);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// "name (value)" for the `count` entries of largest magnitude.
 std::string largest(const std::vector<std::string>& names, const std::vector<double>& v, int count);
@@ -33,6 +46,7 @@ std::string largest(const std::vector<std::string>& names, const std::vector<dou
 /// Consistent y, y' at t: the algebraic y and the differential y' solve F(t, y, y') = 0 for the
 /// given differential y; the algebraic y' come from a second solve at t + δ (IDA's predictor needs
 /// them when algebraic variables move fast, e.g. under prescribed motion).
+/// @throws SolverError naming the largest residuals when Newton fails.
 void consistent_initial_values(const Dae& dae, double t, std::vector<double>& y,
                                std::vector<double>& yp);
 

@@ -128,7 +128,34 @@ TEST(Cli, BadValuesAndUnknownModelsAreExplained) {
 TEST(Cli, StaticSolveOfADampedPendulum) {
   const Output o = flexframe("static Pendulum --set phi0=30 --set d=1");
   ASSERT_EQ(o.status, 0) << o.err;
-  EXPECT_THAT(o.out, HasSubstr("rev.phi = 0"));
+  const auto at = o.out.find("rev.phi = ");
+  ASSERT_NE(at, std::string::npos) << o.out;
+  EXPECT_NEAR(std::stod(o.out.substr(at + 10)), 0.0, 1e-9);  // hangs straight down
+}
+
+TEST(Cli, FailedRunKeepsItsRowsAndSaysWhereItFailed) {
+  const std::string csv = ::testing::TempDir() + "cli_failed.csv";
+  const Output o = flexframe("run Pendulum --max-steps 40 --dt-out 1e-3 --out " + csv);
+  EXPECT_EQ(o.status, 1);
+  EXPECT_THAT(o.err, AllOf(HasSubstr("IDA failed at t ="), HasSubstr("IDA_TOO_MUCH_WORK"),
+                           HasSubstr("largest weighted local errors"), HasSubstr("kept")));
+  const auto c = read_csv(csv, {"rev.phi"});
+  EXPECT_GT(c.at("time").size(), 1u);  // the rows before the failure are on disk
+}
+
+TEST(Cli, VarsSelectsColumns) {
+  const std::string csv = ::testing::TempDir() + "cli_vars.csv";
+  ASSERT_EQ(
+      flexframe("run Pendulum --t-end 0.1 --vars rev.phi 'rev.t*' 'body.frame_a.r_0[*]' --out " +
+                csv)
+          .status,
+      0);
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header,
+            "time,rev.phi,rev.tau,body.frame_a.r_0[1],body.frame_a.r_0[2],body.frame_a.r_0[3]");
+  EXPECT_THAT(flexframe("run Pendulum --vars 'nothing*'").err, HasSubstr("matches no variable"));
 }
 
 }  // namespace

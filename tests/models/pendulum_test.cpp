@@ -167,6 +167,24 @@ TEST(PendulumStatic, DampedMotionSettlesWhereTheStaticSolveSays) {
   EXPECT_NEAR(tr("rev.phi", tr.t.size() - 1), SprungPendulum::equilibrium(), 1e-7);
 }
 
+TEST(PendulumStatic, PendulumNearlyUpsideDownSettlesHangingDown) {
+  // Newton alone would find the unstable equilibrium at 180°; the continuation follows the motion
+  auto a = test::assemble_named("Pendulum", {{"phi0", 170.0}});
+  const StaticResult s = solve_static(a.dae);
+  EXPECT_NEAR(std::remainder(s.y[a.dae.find("rev.phi")], 2 * 3.14159265358979323846), 0.0, 1e-9);
+}
+
+TEST(PendulumStatic, ChainOfTwentyLinksHangsStraight) {
+  auto a = test::assemble_named("PendulumChain", {{"n", 20.0}});
+  const StaticResult s = solve_static(a.dae);
+  for (int i = 1; i <= 20; ++i) {
+    const std::string rev = "rev" + std::to_string(i);
+    EXPECT_NEAR(s.y[a.dae.find(rev + ".phi")], 0.0, 1e-9) << rev;
+  }
+  // the world holds up all twenty masses: the cut force on rev1 at frame_a is +20·m·g along y
+  EXPECT_NEAR(s.y[a.dae.find("rev1.frame_a.f[2]")], 20.0 * kG, 1e-8);
+}
+
 TEST(PendulumStatic, FreeBodyHasNoEquilibrium) {
   auto a = test::assemble_named("FreeFall");
   EXPECT_THROW(solve_static(a.dae), SolverError);
