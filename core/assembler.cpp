@@ -123,6 +123,34 @@ struct Forest {
 
 }  // namespace
 
+void Assembler::colour_columns(Dae::Slot& slot) {
+  // greedy colouring of the column-intersection graph: two local variables conflict when one
+  // equation uses both
+  const int n = static_cast<int>(slot.global.size());
+  std::vector<std::vector<int>> rows_of(n), cols_of(slot.component->n_equations());
+  for (const auto& e : slot.jac) {
+    rows_of[e.local_var].push_back(e.local_eq);
+    cols_of[e.local_eq].push_back(e.local_var);
+  }
+  std::vector<int> colour(n, -1), taken_by(n + 1, -1);
+  slot.n_colors = 0;
+  for (int j = 0; j < n; ++j) {
+    if (rows_of[j].empty()) continue;
+    for (int row : rows_of[j])
+      for (int k : cols_of[row])
+        if (colour[k] >= 0) taken_by[colour[k]] = j;
+    int c = 0;
+    while (taken_by[c] == j) ++c;
+    colour[j] = c;
+    slot.n_colors = std::max(slot.n_colors, c + 1);
+    slot.seeds.emplace_back(c, j);
+  }
+  std::sort(slot.seeds.begin(), slot.seeds.end());
+  for (auto& e : slot.jac) e.color = colour[e.local_var];
+  std::sort(slot.jac.begin(), slot.jac.end(),
+            [](const auto& a, const auto& b) { return a.color < b.color; });
+}
+
 Dae assemble(Model& model, const std::string& model_name) {
   return Assembler::run(model, model_name);
 }
@@ -363,7 +391,7 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
       has_entry[key.first] = true;
       incidence.equations[slot.eq_offset + key.first].push_back(
           {slot.global[key.second], on_derivative});
-      slot.jac.push_back({key.first, key.second, -1});
+      slot.jac.push_back({key.first, key.second, -1, -1});
     }
     for (int i = 0; i < m; ++i)
       if (!has_entry[i])
@@ -443,8 +471,7 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   for (Dae::Slot& slot : dae.slots_) {
     for (auto& e : slot.jac)
       e.pos = position(slot.eq_offset + e.local_eq, slot.global[e.local_var]);
-    std::stable_sort(slot.jac.begin(), slot.jac.end(),
-                     [](const auto& a, const auto& b) { return a.local_var < b.local_var; });
+    colour_columns(slot);
   }
   for (Dae::ConnectionSum& sum : dae.sums_)
     for (int k = 0; k < 6; ++k)

@@ -26,6 +26,9 @@ Dae assemble(Model& model, const std::string& model_name = "model");
 class Assembler {
  public:
   static Dae run(Model& model, const std::string& model_name);
+
+ private:
+  static void colour_columns(Dae::Slot& slot);
 };
 
 }  // namespace flexframe

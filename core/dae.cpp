@@ -58,24 +58,26 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
       ws.dy[j] = Dual(y[s.global[j]]);
       ws.dyp[j] = Dual(s.differential[j] ? yp[s.global[j]] : 0.0);
     }
-    // Column j of dF/dy + cj·dF/dy' is the derivative along y_j += ε, y'_j += cj·ε.
+    // Column j of dF/dy + cj·dF/dy' is the derivative along y_j += ε, y'_j += cj·ε; columns of
+    // one colour share a direction, each equation sees at most one of them.
     auto entry = s.jac.begin();
-    for (int c0 = 0; c0 < n && entry != s.jac.end(); c0 += kChunk) {
-      const int c1 = std::min(n, c0 + kChunk);
-      if (entry->local_var >= c1) continue;  // no Jacobian entries in this chunk
-      for (int j = c0; j < c1; ++j) {
-        ws.dy[j].t.d[j - c0] = 1.0;
-        if (s.differential[j]) ws.dyp[j].t.d[j - c0] = cj;
+    auto seed = s.seeds.begin();
+    for (int c0 = 0; c0 < s.n_colors; c0 += kChunk) {
+      const int c1 = c0 + kChunk;
+      auto first_seed = seed;
+      for (; seed != s.seeds.end() && seed->first < c1; ++seed) {
+        ws.dy[seed->second].t.d[seed->first - c0] = 1.0;
+        if (s.differential[seed->second]) ws.dyp[seed->second].t.d[seed->first - c0] = cj;
       }
       Eval<Dual> x(ws.dy.data(), ws.dyp.data(), t);
       Residual<Dual> res(ws.dr.data());
       for (int i = 0; i < m; ++i) ws.dr[i] = Dual(0.0);
       s.component->residual(x, res);
-      for (; entry != s.jac.end() && entry->local_var < c1; ++entry)
-        values[entry->pos] += ws.dr[entry->local_eq].t.d[entry->local_var - c0];
-      for (int j = c0; j < c1; ++j) {
-        ws.dy[j].t.d[j - c0] = 0.0;
-        ws.dyp[j].t.d[j - c0] = 0.0;
+      for (; entry != s.jac.end() && entry->color < c1; ++entry)
+        values[entry->pos] += ws.dr[entry->local_eq].t.d[entry->color - c0];
+      for (auto it = first_seed; it != seed; ++it) {
+        ws.dy[it->second].t.d[it->first - c0] = 0.0;
+        ws.dyp[it->second].t.d[it->first - c0] = 0.0;
       }
     }
   }

@@ -70,14 +70,18 @@ class Dae {
  private:
   friend class Assembler;
   struct JacEntry {
-    int local_eq, local_var, pos;
+    int local_eq, local_var, color, pos;
   };
   struct Slot {
     const Component* component;
     std::vector<int> global;  ///< local variable -> global variable
     std::vector<bool> differential;
     int eq_offset = 0;
-    std::vector<JacEntry> jac;  ///< sorted by local_var
+    /// Structurally orthogonal columns (no equation uses two of them) share a colour and so one
+    /// AD direction: the Jacobian takes ceil(n_colors / kChunk) evaluations, not n_local / kChunk.
+    std::vector<std::pair<int, int>> seeds;  ///< (colour, local variable), sorted by colour
+    int n_colors = 0;
+    std::vector<JacEntry> jac;  ///< sorted by colour
   };
   struct ConnectionSum {
     std::vector<int> flows;  ///< first flow variable (f[1]) of each frame of the set
