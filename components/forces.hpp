@@ -28,6 +28,9 @@ class Load : public ComponentBase<Load<IsTorque, InWorld>> {
   };
   Load(const std::string& name, const Params& p) : ComponentBase<Load>(name), p_(p) {}
   const char* type() const override;
+  void breakpoints(std::vector<double>& out) const override {
+    for (const TimeFunction& f : p_.value) f.breakpoints(out);
+  }
 
   Frame frame_b{this, "frame_b"};
 

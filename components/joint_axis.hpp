@@ -36,6 +36,12 @@ struct AxisVars {
   Eqs e1, e2, e3, law;
 };
 
+/// The jumps of the drive or of the prescribed motion.
+inline void axis_breakpoints(const AxisParams& p, std::vector<double>& out) {
+  p.drive.breakpoints(out);
+  if (p.motion) p.motion->breakpoints(out);
+}
+
 AxisVars declare_axis(Declaration& d, const Component& c, const AxisParams& p, const AxisNames& n);
 
 template <class S>

@@ -20,6 +20,7 @@ class Prismatic : public ComponentBase<Prismatic> {
   Prismatic(const std::string& name, const Params& p);
   explicit Prismatic(const std::string& name);
   const char* type() const override { return "Prismatic"; }
+  void breakpoints(std::vector<double>& out) const override { axis_breakpoints(p_.axis, out); }
 
   Frame frame_a{this, "frame_a"};
   Frame frame_b{this, "frame_b"};

@@ -324,6 +324,7 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
     }
     dae.max_local_ = std::max(dae.max_local_, c->n_local());
     dae.max_eq_ = std::max(dae.max_eq_, c->n_equations());
+    c->breakpoints(dae.breakpoints_);
     dae.slots_.push_back(std::move(slot));
   }
   for (int n = 0; n < n_nodes; ++n) {
@@ -343,6 +344,9 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
     report.n_connection += 6;
     dae.sums_.push_back(std::move(sum));
   }
+  std::sort(dae.breakpoints_.begin(), dae.breakpoints_.end());
+  dae.breakpoints_.erase(std::unique(dae.breakpoints_.begin(), dae.breakpoints_.end()),
+                         dae.breakpoints_.end());
   const int n_var = static_cast<int>(dae.var_names_.size());
   const int n_eq = static_cast<int>(dae.eq_names_.size());
   dae.n_ = n_var;

@@ -212,6 +212,8 @@ class Component {
   bool is_root() const { return root_; }
   /// The gravity vector [m/s², world] if this component defines it (World); else nullptr.
   virtual const Vec3d* gravity() const { return nullptr; }
+  /// Appends the times at which an input of this component jumps (see TimeFunction::breakpoints).
+  virtual void breakpoints(std::vector<double>& /*out*/) const {}
 
   const std::vector<VarSpec>& variables() const { return vars_; }
   const std::vector<EqBlock>& equation_blocks() const { return eqs_; }

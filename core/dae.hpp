@@ -66,6 +66,8 @@ class Dae {
   const std::vector<int>& output_variables() const { return output_vars_; }
 
   const StructureReport& structure() const { return report_; }
+  /// Sorted times at which some input jumps; the solver restarts the integration there.
+  const std::vector<double>& breakpoints() const { return breakpoints_; }
 
  private:
   friend class Assembler;
@@ -102,6 +104,7 @@ class Dae {
   std::vector<std::pair<std::string, int>> aliases_;  ///< sorted alias name -> variable
   int max_local_ = 0, max_eq_ = 0;
   StructureReport report_;
+  std::vector<double> breakpoints_;
 };
 
 }  // namespace flexframe

@@ -87,6 +87,21 @@ double TimeFunction::second(double t) const {
   return -a_ * w * w * std::sin(w * (t - t0_) + c_);
 }
 
+void TimeFunction::breakpoints(std::vector<double>& out) const {
+  switch (kind_) {
+    case Kind::kConstant:
+      return;
+    case Kind::kStep:
+    case Kind::kSine:
+      out.push_back(t0_);
+      return;
+    case Kind::kRamp:
+      out.push_back(t0_);
+      out.push_back(t0_ + b_);
+      return;
+  }
+}
+
 std::string TimeFunction::describe() const {
   std::ostringstream s;
   switch (kind_) {

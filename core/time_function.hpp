@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace flexframe {
 
@@ -27,6 +28,9 @@ class TimeFunction {
   double second(double t) const;  ///< d²f/dt²
   /// A one-line description, e.g. "sine(amplitude=0.1, freq=10 Hz)".
   std::string describe() const;
+  /// Appends the times where f, ḟ or f̈ jumps (step, ramp corners, sine start); the solver
+  /// restarts there instead of stepping across.
+  void breakpoints(std::vector<double>& out) const;
 
  private:
   enum class Kind { kConstant, kStep, kRamp, kSine };

@@ -66,6 +66,10 @@ std::vector<double> residual_at(const Dae& dae, double t, const double* y, const
   return r;
 }
 
+double span_scale(const SolverOptions& o) {
+  return std::max({1.0, std::abs(o.t_start), std::abs(o.t_end)});
+}
+
 void check_options(const SolverOptions& o) {
   auto fail = [](const std::string& what, double v) {
     std::ostringstream s;
@@ -140,44 +144,75 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
   output(o.t_start, NV_DATA_S(y.get()), NV_DATA_S(yp.get()));
   ++stats.outputs;
 
-  const double span = o.t_end - o.t_start;
+  // Inputs that jump (steps, ramp corners) split the run into segments: integrate to the jump,
+  // restart with consistent values from the right-hand limit. IDA never steps across one.
+  std::vector<double> segment_ends;
+  for (double bp : dae.breakpoints())
+    if (bp > o.t_start + 1e-12 * span_scale(o) && bp < o.t_end) segment_ends.push_back(bp);
+  segment_ends.push_back(o.t_end);
+  std::size_t segment = 0;
+  IDASetStopTime(ida, segment_ends[0]);
+
+  auto fail = [&](int code) {
+    Vector ewt(N_VNew_Serial(n, ctx.get())), ele(N_VNew_Serial(n, ctx.get()));
+    IDAGetErrWeights(ida, ewt.get());
+    IDAGetEstLocalErrors(ida, ele.get());
+    std::vector<double> weighted(n);
+    for (int i = 0; i < n; ++i) weighted[i] = NV_Ith_S(ewt.get(), i) * NV_Ith_S(ele.get(), i);
+    double t_fail = 0.0;
+    IDAGetCurrentTime(ida, &t_fail);
+    std::ostringstream s;
+    s << "IDA failed at t = " << t_fail << " s with " << IDAGetReturnFlagName(code) << " ("
+      << code << "): " << problem.error
+      << "; largest weighted local errors: " << largest(dae.variable_names(), weighted, 5);
+    throw SolverError(s.str());
+  };
+  auto add_counters = [&](SolverStats& total) {
+    long v = 0;
+    IDAGetNumSteps(ida, &v), total.steps += v;
+    IDAGetNumResEvals(ida, &v), total.residual_evals += v;
+    IDAGetNumJacEvals(ida, &v), total.jacobian_evals += v;
+    IDAGetNumLinSolvSetups(ida, &v), total.linear_setups += v;
+    IDAGetNumNonlinSolvIters(ida, &v), total.nonlinear_iterations += v;
+    IDAGetNumNonlinSolvConvFails(ida, &v), total.nonlinear_failures += v;
+    IDAGetNumErrTestFails(ida, &v), total.error_test_failures += v;
+    IDAGetLastStep(ida, &total.last_step);
+  };
+  SolverStats done;  // counters of finished segments (IDAReInit resets IDA's)
+  auto solve_to = [&](double t_target, double& t_ret) {
+    SolverStats now = done;
+    add_counters(now);
+    IDASetMaxNumSteps(ida, std::max(1L, o.max_steps - now.steps));  // a limit for the whole run
+    const int code = IDASolve(ida, t_target, &t_ret, y.get(), yp.get(), IDA_NORMAL);
+    if (code < 0) fail(code);
+  };
+
   for (long k = 1;; ++k) {
     double t_out = o.t_start + static_cast<double>(k) * o.dt_out;
     if (t_out > o.t_end - 1e-9 * o.dt_out) t_out = o.t_end;
     double t_ret = 0.0;
-    long taken = 0;
-    IDAGetNumSteps(ida, &taken);  // IDA's limit is per call; ours is for the whole run
-    IDASetMaxNumSteps(ida, std::max(1L, o.max_steps - taken));
-    flag = IDASolve(ida, t_out, &t_ret, y.get(), yp.get(), IDA_NORMAL);
-    if (flag < 0) {
-      Vector ewt(N_VNew_Serial(n, ctx.get())), ele(N_VNew_Serial(n, ctx.get()));
-      IDAGetErrWeights(ida, ewt.get());
-      IDAGetEstLocalErrors(ida, ele.get());
-      std::vector<double> weighted(n);
-      for (int i = 0; i < n; ++i) weighted[i] = NV_Ith_S(ewt.get(), i) * NV_Ith_S(ele.get(), i);
-      double t_fail = 0.0;
-      IDAGetCurrentTime(ida, &t_fail);
-      std::ostringstream s;
-      s << "IDA failed at t = " << t_fail << " s with " << IDAGetReturnFlagName(flag) << " ("
-        << flag << "): " << problem.error
-        << "; largest weighted local errors: " << largest(dae.variable_names(), weighted, 5);
-      throw SolverError(s.str());
+    while (t_out > segment_ends[segment] && segment + 1 < segment_ends.size()) {
+      const double t_jump = segment_ends[segment];
+      solve_to(t_jump, t_ret);
+      std::vector<double> yv(NV_DATA_S(y.get()), NV_DATA_S(y.get()) + n),
+          ypv(NV_DATA_S(yp.get()), NV_DATA_S(yp.get()) + n);
+      consistent_initial_values(dae, t_jump, yv, ypv);
+      std::copy(yv.begin(), yv.end(), NV_DATA_S(y.get()));
+      std::copy(ypv.begin(), ypv.end(), NV_DATA_S(yp.get()));
+      add_counters(done);
+      if (IDAReInit(ida, t_jump, y.get(), yp.get()) != IDA_SUCCESS)
+        throw SolverError("IDAReInit failed at t = " + std::to_string(t_jump) + " s");
+      IDASetStopTime(ida, segment_ends[++segment]);
     }
+    solve_to(t_out, t_ret);
     output(t_ret, NV_DATA_S(y.get()), NV_DATA_S(yp.get()));
     ++stats.outputs;
-    if (t_out >= o.t_end || t_ret >= o.t_start + span) break;
+    if (t_out >= o.t_end) break;
   }
-  long nre = 0, nje = 0;
-  IDAGetNumSteps(ida, &stats.steps);
-  IDAGetNumResEvals(ida, &nre);
-  IDAGetNumJacEvals(ida, &nje);
-  IDAGetNumLinSolvSetups(ida, &stats.linear_setups);
-  IDAGetNumNonlinSolvIters(ida, &stats.nonlinear_iterations);
-  IDAGetNumNonlinSolvConvFails(ida, &stats.nonlinear_failures);
-  IDAGetNumErrTestFails(ida, &stats.error_test_failures);
-  IDAGetLastStep(ida, &stats.last_step);
-  stats.residual_evals = nre;
-  stats.jacobian_evals = nje;
+  const int outputs = stats.outputs;
+  stats = done;
+  add_counters(stats);
+  stats.outputs = outputs;
   return stats;
 }
 
