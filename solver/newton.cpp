@@ -29,6 +29,10 @@ std::string largest(const std::vector<std::string>& names, const std::vector<dou
 }
 
 namespace {
+/// Newton has converged when its full step changes no unknown by more than this, relative to
+/// max(|u|, 1): about 100 ulps, the level at which rounding in the residual moves the solution.
+constexpr double kStepTolerance = 2e-14;
+
 double max_norm(const std::vector<double>& v) {
   double m = 0.0;
   for (double e : v) m = std::isnan(e) ? INFINITY : std::max(m, std::abs(e));
@@ -42,7 +46,7 @@ struct KluNewton::Impl {
   Vector x, b;
   Matrix J;
   LinearSolver ls;
-  std::vector<double> r, trial, r_trial;
+  std::vector<double> r, trial, r_trial, row_scale;
   explicit Impl(const Dae& d) : dae(d) {
     const int n = dae.size();
     x.reset(N_VNew_Serial(n, ctx.get()));
@@ -54,6 +58,7 @@ struct KluNewton::Impl {
     r.resize(n);
     trial.resize(n);
     r_trial.resize(n);
+    row_scale.resize(n);
   }
 };
 
@@ -65,20 +70,38 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
   Impl& m = *impl_;
   const int n = m.dae.size();
   g.residual(u, m.r);
-  const double scale = std::max(1.0, max_norm(m.r));
   NewtonOutcome out;
   for (;; ++out.iterations) {
     out.residual_norm = max_norm(m.r);
-    if (out.residual_norm <= tol * scale) {
+    if (out.residual_norm == 0.0) {
       out.converged = true;
       return out;
     }
     if (out.iterations == max_iterations) break;
     load_pattern(m.dae, m.J.get());
     g.jacobian(u, SM_DATA_S(m.J.get()));
-    if (SUNLinSolSetup(m.ls.get(), m.J.get()) != 0) {
+    // KLU refactors with the pivots of its first factorisation; when the matrix has changed in
+    // kind (cj → 0 at the end of a continuation) they may not do: factor afresh before giving up
+    if (SUNLinSolSetup(m.ls.get(), m.J.get()) != 0 &&
+        (SUNLinSolInitialize(m.ls.get()) != 0 || SUNLinSolSetup(m.ls.get(), m.J.get()) != 0)) {
+      const auto singular = SUNLinSol_KLUGetCommon(m.ls.get())->singular_col;
+      out.singular_column = (singular >= 0 && singular < n) ? static_cast<int>(singular) : -1;
       out.failure =
           "the Jacobian is singular at Newton iteration " + std::to_string(out.iterations);
+      return out;
+    }
+    // Backward error: each residual against the size of the terms it is made of, estimated as
+    // Σ_j |∂G_i/∂u_j|·(|u_j| + 1). At ~1e-13 the residual is rounding noise, whatever its unit.
+    std::fill(m.row_scale.begin(), m.row_scale.end(), 0.0);
+    const double* values = SM_DATA_S(m.J.get());
+    for (int c = 0; c < n; ++c)
+      for (int p = m.dae.column_start()[c]; p < m.dae.column_start()[c + 1]; ++p)
+        m.row_scale[m.dae.row_index()[p]] += std::abs(values[p]) * (std::abs(u[c]) + 1.0);
+    double backward = 0.0;
+    for (int i = 0; i < n; ++i)
+      backward = std::max(backward, std::abs(m.r[i]) / std::max(m.row_scale[i], 1e-300));
+    if (backward <= tol) {
+      out.converged = true;
       return out;
     }
     for (int i = 0; i < n; ++i) NV_Ith_S(m.b.get(), i) = -m.r[i];
@@ -86,11 +109,41 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
       out.failure = "the KLU solve failed";
       return out;
     }
+    // A full step at the rounding level of u: converged, whatever the residual's units are
+    // (forces of 1e4 N leave residuals of 1e-12 that no absolute target would accept).
+    double step_size = 0.0;
+    for (int i = 0; i < n; ++i)
+      step_size = std::max(step_size, std::abs(NV_Ith_S(m.x.get(), i)) / (std::abs(u[i]) + 1.0));
+    // line search on the residuals scaled by their row sizes, so that equations in N and in rad
+    // weigh alike
+    auto merit = [&](const std::vector<double>& r) {
+      double worst = 0.0;
+      for (int i = 0; i < n; ++i) {
+        const double e = std::abs(r[i]) / std::max(m.row_scale[i], 1e-300);
+        worst = std::isnan(e) ? INFINITY : std::max(worst, e);
+      }
+      return worst;
+    };
     double step = 1.0;
-    for (int halving = 0; halving < 30; ++halving, step *= 0.5) {
+    bool descended = false;
+    for (int halving = 0; halving < 30 && !descended; ++halving, step *= 0.5) {
       for (int i = 0; i < n; ++i) m.trial[i] = u[i] + step * NV_Ith_S(m.x.get(), i);
       g.residual(m.trial, m.r_trial);
-      if (max_norm(m.r_trial) < out.residual_norm) break;
+      descended = merit(m.r_trial) < backward;
+      if (!descended && halving == 0 && step_size <= kStepTolerance) break;
+    }
+    if (step_size <= kStepTolerance) {  // take the full step and stop
+      for (int i = 0; i < n; ++i) u[i] += NV_Ith_S(m.x.get(), i);
+      g.residual(u, m.r);
+      out.residual_norm = max_norm(m.r);
+      out.converged = true;
+      ++out.iterations;
+      return out;
+    }
+    if (!descended) {
+      out.failure = "the line search found no descent at Newton iteration " +
+                    std::to_string(out.iterations);
+      return out;
     }
     u.swap(m.trial);
     m.r.swap(m.r_trial);
@@ -129,13 +182,18 @@ void consistent_initial_values(const Dae& dae, double t, std::vector<double>& y,
           for (int p = dae.column_start()[c]; p < dae.column_start()[c + 1]; ++p)
             values[p] = j1[p] - values[p];
     };
-    const NewtonOutcome out = newton.solve(g, u, 1e-13, 60);
+    const NewtonOutcome out = newton.solve(g, u, 1e-14, 60);  // backward error at rounding level
     if (!out.converged) {
       std::vector<double> r(n);
       g.residual(u, r);
-      throw SolverError("consistent initial values at t = " + std::to_string(time) +
-                        " s not found: " + out.failure +
-                        "; largest residuals: " + largest(dae.equation_names(), r, 5));
+      std::ostringstream s;
+      s << "consistent initial values at t = " << time << " s not found: " << out.failure;
+      if (out.singular_column >= 0)
+        s << " (" << (diff[out.singular_column] ? "der(" : "")
+          << dae.variable_names()[out.singular_column] << (diff[out.singular_column] ? ")" : "")
+          << " is not determined: is there inertia on that joint or body?)";
+      s << "; largest residuals: " << largest(dae.equation_names(), r, 5);
+      throw SolverError(s.str());
     }
   };
   std::vector<double> u(n);
@@ -194,37 +252,47 @@ StaticResult solve_static(const Dae& dae, const StaticOptions& o, std::vector<do
     for (double e : r) m = std::isnan(e) ? INFINITY : std::max(m, std::abs(e));
     return m;
   };
-  const double scale = std::max(1.0, static_norm(result.y));
   double norm = static_norm(result.y), dtau = o.pseudo_step;
+  std::string last_failure = "no convergence";
   for (result.pseudo_steps = 0; result.pseudo_steps < o.max_iterations; ++result.pseudo_steps) {
-    if (norm <= o.tol * scale) break;
     // Newton on F(t, y, 0) once Δτ is effectively infinite, else one pseudo-time step
     cj = dtau > 1e12 ? 0.0 : 1.0 / dtau;
     y_prev = result.y;
     std::vector<double> y = result.y;
-    const detail::NewtonOutcome step = newton.solve(g, y, cj == 0.0 ? o.tol : 1e-10, 12);
+    // each pseudo-time step only needs to be accurate enough to keep going; the last, plain
+    // Newton step is solved to the requested backward error
+    const detail::NewtonOutcome step = newton.solve(g, y, cj == 0.0 ? o.tol : 1e-9, 12);
     result.newton_iterations += step.iterations;
     const double new_norm = step.converged ? static_norm(y) : INFINITY;
     if (!step.converged || !std::isfinite(new_norm)) {
+      last_failure = step.failure;
+      if (step.singular_column >= 0)
+        last_failure += " (" + dae.variable_names()[step.singular_column] +
+                        " is not determined: a free body or an unrestrained joint has no "
+                        "equilibrium)";
       if (cj == 0.0) dtau = 1e6;  // the last Newton failed: go back to continuation
       dtau *= 0.25;
       if (dtau < 1e-12 * o.pseudo_step) break;
       continue;
     }
     result.y.swap(y);
-    // switched evolution relaxation, with a floor: Δτ grows at least geometrically, so that the
-    // backward-Euler damping of the pseudo-motion becomes strong even where the residual oscillates
-    dtau *= std::clamp(norm / std::max(new_norm, 1e-300), 1.5, 10.0);
+    const double norm_before = norm;
     norm = new_norm;
+    if (cj == 0.0) {  // Newton on the static equations themselves converged
+      result.residual_norm = norm;
+      return result;
+    }
+    // switched evolution relaxation, with a floor: Δτ grows at least geometrically, so that the
+    // backward-Euler damping of the pseudo-motion becomes strong even where the residual oscillates;
+    // a step that needed no Newton iteration is at rest already: go straight to plain Newton
+    dtau = step.iterations == 0 ? 2e12 : dtau * std::clamp(norm_before / std::max(norm, 1e-300), 1.5, 10.0);
   }
   result.residual_norm = norm;
-  if (norm <= o.tol * scale) return result;
   static_norm(result.y);
   std::ostringstream s;
-  s << "static solve did not converge in " << o.max_iterations
-    << " pseudo-time steps (a free body or an unrestrained joint has no equilibrium); largest "
-       "residuals: "
-    << detail::largest(dae.equation_names(), r, 5);
+  s << "static solve did not converge after " << result.pseudo_steps
+    << " pseudo-time steps: " << last_failure
+    << "; largest residuals: " << detail::largest(dae.equation_names(), r, 5);
   throw SolverError(s.str());
 }
 

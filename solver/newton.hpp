@@ -22,6 +22,7 @@ struct NewtonOutcome {
   int iterations = 0;
   double residual_norm = 0.0;  ///< max |G| at the returned u
   std::string failure;         ///< why it stopped, when not converged
+  int singular_column = -1;    ///< KLU's singular column when the Jacobian is singular
 };
 
 /// Newton with KLU on the pattern of one Dae; the KLU objects are made once and reused.
@@ -29,9 +30,11 @@ class KluNewton {
  public:
   explicit KluNewton(const Dae& dae);
   ~KluNewton();
-  /// Solves G(u) = 0 from u (updated in place) with a backtracking line search on max|G|;
-  /// converged when max|G| <= tol·max(1, max|G(u0)|). Never throws for a singular Jacobian or
-  /// non-convergence: the outcome says so.
+  /// Solves G(u) = 0 from u (updated in place) with a backtracking line search on the residuals
+  /// scaled by their rows. Converged when the normwise backward error
+  /// max_i |G_i| / Σ_j |∂G_i/∂u_j|·(|u_j| + 1) is at most `tol` — independent of the units of the
+  /// equations — or when a full Newton step changes no unknown by more than 2e-14·max(|u|, 1).
+  /// Never throws for a singular Jacobian or non-convergence: the outcome says so.
   NewtonOutcome solve(const NewtonSystem& g, std::vector<double>& u, double tol,
                       int max_iterations);
 
