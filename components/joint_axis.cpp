@@ -6,6 +6,10 @@ AxisVars declare_axis(Declaration& d, const Component& c, const AxisParams& p, c
   require(p.c >= 0.0, c, "c", "spring stiffness must not be negative", p.c);
   require(p.d >= 0.0, c, "d", "damping must not be negative", p.d);
   const bool free = !p.motion.has_value();
+  require(free || !p.motion->jumps(), c, "axis.motion",
+          "a prescribed coordinate cannot jump (a step has no finite velocity); use a ramp or a "
+          "sine; step height",
+          p.motion ? p.motion->value(1e300) - p.motion->value(-1e300) : 0.0);
   const std::string rate_unit = std::string(n.unit_s) + "/s";
   AxisVars k;
   const double s0 = free ? p.start : p.motion->value(0.0);

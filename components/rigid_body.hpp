@@ -19,6 +19,9 @@ struct RootStart {
   Mat3d T = Mat3d::Identity();  ///< frame_a orientation (world -> frame_a)
   Vec3d v_0 = Vec3d::Zero();    ///< frame_a origin velocity in world [m/s]
   Vec3d w_a = Vec3d::Zero();    ///< angular velocity resolved in frame_a [rad/s]
+  bool is_default() const {
+    return r_0.isZero(0.0) && T.isIdentity(0.0) && v_0.isZero(0.0) && w_a.isZero(0.0);
+  }
 };
 
 /// Rigid-body states and the equations that tie frame_a to them.
@@ -53,6 +56,7 @@ class RigidBody : public ComponentBase<RigidBody> {
   RigidBody(const std::string& name, const Params& p);
   explicit RigidBody(const std::string& name);
   const char* type() const override { return "RigidBody"; }
+  bool has_root_start() const override { return !p_.start.is_default(); }
 
   Frame frame_a{this, "frame_a", /*optional=*/true};  // a free body may stand alone
 
@@ -83,6 +87,7 @@ class BodyShape : public ComponentBase<BodyShape> {
   BodyShape(const std::string& name, const Params& p);
   explicit BodyShape(const std::string& name);
   const char* type() const override { return "BodyShape"; }
+  bool has_root_start() const override { return !p_.start.is_default(); }
 
   Frame frame_a{this, "frame_a", /*optional=*/true};
   Frame frame_b{this, "frame_b", /*optional=*/true};

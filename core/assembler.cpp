@@ -218,6 +218,15 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
     world = c;
     gravity = *c->gravity();
   }
+  {
+    std::ostringstream g;
+    if (world)
+      g << "(" << gravity(0) << ", " << gravity(1) << ", " << gravity(2) << ") m/s² from "
+        << world->name();
+    else
+      g << "none (the model has no World)";
+    report.gravity = g.str();
+  }
 
   // ---- forest: one source or one enabled root per tree; no loops
   Forest forest(n_nodes);
@@ -242,10 +251,11 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
       if (l.kind == Link::Kind::kSource) sources[tree].emplace_back(c, node(l.a));
       if (l.kind == Link::Kind::kPotentialRoot) candidates[tree].push_back(c);
     }
-  std::map<int, std::vector<std::string>> tree_members;
+  std::map<int, std::vector<std::string>> tree_members;  // a component in every tree it touches
   for (Component* c : components) {
-    if (c->frames().empty()) continue;
-    tree_members[forest.trees.find(node(c->frames()[0]))].push_back(c->name());
+    std::set<int> trees;
+    for (const Frame* f : c->frames()) trees.insert(forest.trees.find(node(f)));
+    for (int tree : trees) tree_members[tree].push_back(c->name());
   }
   std::set<const Component*> roots;
   for (const auto& [tree, members] : tree_members) {
@@ -265,9 +275,18 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
       throw ModelError(join(members, ", ") +
                        ": not connected to World or Fixed, and none of these components can move "
                        "freely (a RigidBody can); connect them to the ground or add a body");
-    roots.insert(cand.front());
-    report.roots.push_back(cand.front()->name());
-    report.trees.push_back("free, root " + cand.front()->name() + ": " + join(members, ", "));
+    // the root carries the tree's rigid motion: the body given a start state, else the first
+    std::vector<const Component*> started;
+    for (const Component* c : cand)
+      if (c->has_root_start()) started.push_back(c);
+    if (started.size() > 1)
+      throw ModelError(started[0]->name() + ", " + started[1]->name() +
+                       ": both give a start state, but only one body of a free tree carries the "
+                       "rigid motion (the others follow through their joints); give it for one");
+    const Component* root = started.empty() ? cand.front() : started.front();
+    roots.insert(root);
+    report.roots.push_back(root->name());
+    report.trees.push_back("free, root " + root->name() + ": " + join(members, ", "));
   }
 
   // ---- declare
@@ -361,7 +380,6 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   incidence.n_variables = n_var;
   incidence.differential = dae.differential_;
   incidence.equations.resize(n_eq);
-  std::vector<std::map<int, bool>> local_entries;  // per slot: (eq·n_local + var) -> uses y'
   for (Dae::Slot& slot : dae.slots_) {
     const Component& c = *slot.component;
     const int n = c.n_local(), m = c.n_equations();

@@ -212,6 +212,8 @@ class Component {
   bool is_root() const { return root_; }
   /// The gravity vector [m/s², world] if this component defines it (World); else nullptr.
   virtual const Vec3d* gravity() const { return nullptr; }
+  /// Whether the user gave this potential root a start state (it is then preferred as root).
+  virtual bool has_root_start() const { return false; }
   /// Appends the times at which an input of this component jumps (see TimeFunction::breakpoints).
   virtual void breakpoints(std::vector<double>& /*out*/) const {}
 

@@ -104,6 +104,7 @@ std::string StructureReport::to_text() const {
   for (const auto& x : trees) s << "  " << x << "\n";
   s << "loops: " << (loops.empty() ? "none" : "") << "\n";
   for (const auto& x : loops) s << "  " << x << "\n";
+  s << "gravity: " << gravity << "\n";
   s << "structural index: " << index << "\n";
   s << "BLT blocks: " << block_sizes.size() << ", sizes {";
   if (block_sizes.size() <= 80) {

@@ -23,6 +23,7 @@ struct StructureReport {
   std::vector<std::string> roots;  ///< components that own rigid-body states
   std::vector<std::string> trees;  ///< one line per kinematic tree: its source and members
   std::vector<std::string> loops;  ///< loop cuts (none until closed loops are supported)
+  std::string gravity;             ///< "(0, -9.81, 0) m/s² from world", or why there is none
   int index = 1;                   ///< structural differentiation index
   std::vector<int> block_sizes;    ///< BLT blocks in solve order
   std::string to_text() const;

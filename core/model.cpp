@@ -15,9 +15,8 @@ void Model::check_new_name(const std::string& name) const {
 }
 
 Component* Model::find(const std::string& name) const {
-  for (const auto& c : components_)
-    if (c->name() == name) return c.get();
-  return nullptr;
+  auto it = by_name_.find(name);
+  return it == by_name_.end() ? nullptr : it->second;
 }
 
 void Model::connect(const Frame& a, const Frame& b) {

@@ -1,6 +1,7 @@
 // core/model.hpp — a set of components and the connections between their frames.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -22,6 +23,7 @@ class Model {
     check_new_name(name);
     auto c = std::make_unique<C>(name, std::forward<Args>(args)...);
     C& ref = *c;
+    by_name_.emplace(name, c.get());
     components_.push_back(std::move(c));
     return ref;
   }
@@ -40,6 +42,7 @@ class Model {
  private:
   void check_new_name(const std::string& name) const;
   std::vector<std::unique_ptr<Component>> components_;
+  std::map<std::string, Component*> by_name_;
   std::vector<std::pair<const Frame*, const Frame*>> connections_;
 };
 

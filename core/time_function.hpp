@@ -31,6 +31,8 @@ class TimeFunction {
   /// Appends the times where f, ḟ or f̈ jumps (step, ramp corners, sine start); the solver
   /// restarts there instead of stepping across.
   void breakpoints(std::vector<double>& out) const;
+  /// Whether the value itself jumps (a step).
+  bool jumps() const { return kind_ == Kind::kStep && a_ != 0.0; }
 
  private:
   enum class Kind { kConstant, kStep, kRamp, kSine };

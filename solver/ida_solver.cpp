@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <numeric>
 #include <sstream>
@@ -54,9 +55,18 @@ int jacobian_cb(realtype t, realtype cj, N_Vector yy, N_Vector yp, N_Vector, SUN
   }
 }
 
-void error_cb(int, const char* module, const char* function, char* msg, void* user) {
+void error_cb(int code, const char* module, const char* function, char* msg, void* user) {
+  if (code >= 0) return;  // warnings must not replace the message of the error that follows
   auto* p = static_cast<Problem*>(user);
   p->error = std::string(module) + "." + function + ": " + msg;
+}
+
+/// IDA's name of a return code (IDAGetReturnFlagName allocates the string it returns).
+std::string flag_name(int flag) {
+  char* name = IDAGetReturnFlagName(flag);
+  std::string s = name ? name : "unknown";
+  std::free(name);
+  return s;
 }
 
 std::vector<double> residual_at(const Dae& dae, double t, const double* y, const double* yp) {
@@ -112,11 +122,12 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
     NV_Ith_S(id.get(), i) = dae.differential()[i] ? 1.0 : 0.0;
   }
   Problem problem{&dae, dae.make_workspace(), {}};
-  Ida mem(IDACreate(ctx.get()));
-  void* ida = mem.get();
+  // declared before the IDA memory, so destroyed after it (the SUNDIALS examples' order)
   Matrix J(SUNSparseMatrix(n, n, dae.nnz(), CSC_MAT, ctx.get()));
   load_pattern(dae, J.get());
   LinearSolver ls(SUNLinSol_KLU(y.get(), J.get(), ctx.get()));
+  Ida mem(IDACreate(ctx.get()));
+  void* ida = mem.get();
   if (!ida || !J || !ls) throw SolverError("could not create the IDA solver");
   int flag = IDAInit(ida, residual_cb, o.t_start, y.get(), yp.get());
   flag |= IDASetUserData(ida, &problem);
@@ -133,10 +144,11 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
   const double t_first = o.t_start + std::min(o.dt_out, o.t_end - o.t_start);
   flag = IDACalcIC(ida, IDA_YA_YDP_INIT, t_first);
   if (flag < 0) {
+    IDAGetConsistentIC(ida, y.get(), yp.get());  // IDACalcIC's last iterate
     const auto r = residual_at(dae, o.t_start, NV_DATA_S(y.get()), NV_DATA_S(yp.get()));
     throw SolverError(
         "consistent initial values not found at t = " + std::to_string(o.t_start) + " s (" +
-        IDAGetReturnFlagName(flag) + "): " + problem.error +
+        flag_name(flag) + "): " + problem.error +
         "; largest residuals at the start values: " + largest(dae.equation_names(), r, 5));
   }
   IDAGetConsistentIC(ida, y.get(), yp.get());
@@ -162,8 +174,8 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
     double t_fail = 0.0;
     IDAGetCurrentTime(ida, &t_fail);
     std::ostringstream s;
-    s << "IDA failed at t = " << t_fail << " s with " << IDAGetReturnFlagName(code) << " ("
-      << code << "): " << problem.error
+    s << "IDA failed at t = " << t_fail << " s with " << flag_name(code) << " (" << code
+      << "): " << problem.error
       << "; largest weighted local errors: " << largest(dae.variable_names(), weighted, 5);
     throw SolverError(s.str());
   };

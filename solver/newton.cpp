@@ -141,8 +141,8 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
       return out;
     }
     if (!descended) {
-      out.failure = "the line search found no descent at Newton iteration " +
-                    std::to_string(out.iterations);
+      out.failure =
+          "the line search found no descent at Newton iteration " + std::to_string(out.iterations);
       return out;
     }
     u.swap(m.trial);
@@ -283,9 +283,12 @@ StaticResult solve_static(const Dae& dae, const StaticOptions& o, std::vector<do
       return result;
     }
     // switched evolution relaxation, with a floor: Δτ grows at least geometrically, so that the
-    // backward-Euler damping of the pseudo-motion becomes strong even where the residual oscillates;
-    // a step that needed no Newton iteration is at rest already: go straight to plain Newton
-    dtau = step.iterations == 0 ? 2e12 : dtau * std::clamp(norm_before / std::max(norm, 1e-300), 1.5, 10.0);
+    // backward-Euler damping of the pseudo-motion becomes strong even where the residual
+    // oscillates; a step that needed no Newton iteration is at rest already: go straight to plain
+    // Newton
+    dtau = step.iterations == 0
+               ? 2e12
+               : dtau * std::clamp(norm_before / std::max(norm, 1e-300), 1.5, 10.0);
   }
   result.residual_norm = norm;
   static_norm(result.y);

@@ -60,13 +60,20 @@ TEST(RevoluteResidual, QuarterTurnAboutZ) {
   Revolute rev("rev", p);
   Local x(rev);
   x["phi"] = kPi / 2;
-  x.set_T("frame_b", planar_rotation<double>(Vec3d(0, 0, 1), kPi / 2));
-  // a torque about z on frame_b is the axis torque tau = −n·t_b; frame_a carries it back
-  x.set("frame_b.t", Vec3d(0, 0, -2.0));
-  x.set("frame_a.t", Vec3d(0, 0, 2.0));
-  x["tau"] = 2.0;
-  x["w"] = 0.0;
+  const Mat3d T_rel = planar_rotation<double>(Vec3d(0, 0, 1), kPi / 2);
+  x.set_T("frame_b", T_rel);
+  // frame_b is turned a quarter about z: its x axis is frame_a's y axis, its y axis is −x
+  // (so T_relᵀ maps (1, 0, 0)_b to (0, 1, 0)_a and (0, 1, 0)_b to (−1, 0, 0)_a)
+  const Vec3d f_b(1.0, 0.0, 0.5), t_b(0.0, 3.0, -2.0);
+  x.set("frame_b.f", f_b);
+  x.set("frame_b.t", t_b);
+  x.set("frame_a.f", Vec3d(0.0, -1.0, -0.5));  // −T_relᵀ·f_b
+  x.set("frame_a.t", Vec3d(3.0, 0.0, 2.0));    // −T_relᵀ·t_b
+  x["tau"] = 2.0;                              // −n·t_b
   EXPECT_LT(x.max_residual(), 1e-15);
+  x.set("frame_a.t", -t_b);  // as if T_rel were left out
+  EXPECT_GT(x.max_residual(), 1.0);
+  x.set("frame_a.t", Vec3d(3.0, 0.0, 2.0));
   x["tau"] = 2.1;
   EXPECT_GT(x.max_residual(), 0.09);
 }

@@ -55,9 +55,9 @@ TEST(Jacobian, EveryComponentKindMatchesCentralDifferences) {
   auto& push = m.add<WorldForce>(
       "push", WorldForce::Params{{TimeFunction::constant(1.0), TimeFunction::sine(2.0, 1.0),
                                   TimeFunction::constant(-0.5)}});
-  auto& twist = m.add<FrameTorque>(
-      "twist", FrameTorque::Params{{TimeFunction::constant(0.3), TimeFunction(),
-                                    TimeFunction::constant(0.1)}});
+  auto& twist =
+      m.add<FrameTorque>("twist", FrameTorque::Params{{TimeFunction::constant(0.3), TimeFunction(),
+                                                       TimeFunction::constant(0.1)}});
   auto& spin = m.add<WorldTorque>(
       "spin", WorldTorque::Params{{TimeFunction(), TimeFunction::constant(0.2), TimeFunction()}});
   auto& shove = m.add<FrameForce>(
