@@ -24,6 +24,16 @@ inline double elliptic_K(double k) {
   return 3.14159265358979323846 / (2.0 * a);
 }
 
+/// Tight tolerances (rtol 1e-10, atol 1e-12) for comparisons with closed forms.
+inline SolverOptions tight(double t_end, double dt_out = 1e-2) {
+  SolverOptions o;
+  o.t_end = t_end;
+  o.dt_out = dt_out;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  return o;
+}
+
 /// A simulated trajectory held in memory.
 struct Trajectory {
   std::vector<double> t;

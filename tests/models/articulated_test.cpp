@@ -19,15 +19,6 @@ using ::testing::HasSubstr;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-SolverOptions tight(double t_end) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.dt_out = 1e-2;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
-}
-
 /// Pose and velocities of a frame read from a trajectory.
 struct FrameState {
   Vec3d r, v, w;
@@ -85,7 +76,7 @@ struct FreeTwoBody {
 TEST(FreeArticulatedBody, ConservesEnergyAndMomentaInZeroGravity) {
   FreeTwoBody s;
   EXPECT_EQ(s.dae.structure().roots, std::vector<std::string>{"base"});
-  const auto tr = test::simulate_into_memory(s.dae, tight(2.0));
+  const auto tr = test::simulate_into_memory(s.dae, test::tight(2.0));
   double e0 = 0, worst_e = 0, worst_p = 0, worst_l = 0;
   Vec3d p0 = Vec3d::Zero(), l0 = Vec3d::Zero();
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
@@ -146,7 +137,7 @@ TEST(SprungPrismatic, OscillatesAboutTheStaticDeflection) {
   m.connect(world.frame_b, slide.frame_a);
   m.connect(slide.frame_b, body.frame_a);
   Dae dae = assemble(m);
-  const auto tr = test::simulate_into_memory(dae, tight(1.0));
+  const auto tr = test::simulate_into_memory(dae, test::tight(1.0));
   double worst = 0.0;
   for (std::size_t k = 0; k < tr.t.size(); ++k)
     worst =
@@ -180,11 +171,11 @@ Dae flipped_pendulum(Model& m, bool with_fixed) {
 
 TEST(FlippedJoint, PendulumHeldAtFrameBSwingsLikeTheForwardOne) {
   auto forward = test::assemble_named("Pendulum", {{"phi0", 60.0}});
-  const auto tf = test::simulate_into_memory(forward.dae, tight(3.0));
+  const auto tf = test::simulate_into_memory(forward.dae, test::tight(3.0));
   for (bool with_fixed : {false, true}) {
     Model m;
     Dae dae = flipped_pendulum(m, with_fixed);
-    const auto tr = test::simulate_into_memory(dae, tight(3.0));
+    const auto tr = test::simulate_into_memory(dae, test::tight(3.0));
     ASSERT_EQ(tr.t.size(), tf.t.size());
     double worst_phi = 0.0, worst_r = 0.0;
     for (std::size_t k = 0; k < tr.t.size(); ++k) {

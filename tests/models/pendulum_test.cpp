@@ -12,15 +12,6 @@ namespace {
 
 constexpr double kG = 9.81, kDeg = 3.14159265358979323846 / 180.0;
 
-SolverOptions tight(double t_end) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.dt_out = 1e-3;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
-}
-
 double exact_period(double phi0_deg, double L = 1.0) {
   return 4.0 * std::sqrt(L / kG) * test::elliptic_K(std::sin(0.5 * phi0_deg * kDeg));
 }
@@ -31,7 +22,7 @@ TEST_P(PendulumPeriod, MatchesEllipticIntegralTo1em6) {
   const double phi0 = GetParam();
   const double T = exact_period(phi0);
   auto a = test::assemble_named("Pendulum", {{"phi0", phi0}});
-  const auto tr = test::simulate_into_memory(a.dae, tight(2.3 * T));
+  const auto tr = test::simulate_into_memory(a.dae, test::tight(2.3 * T, 1e-3));
   const auto crossings =
       test::downward_zero_crossings(tr.t, tr.series("rev.phi"), tr.series("rev.w"));
   ASSERT_GE(crossings.size(), 2u);
@@ -45,7 +36,7 @@ INSTANTIATE_TEST_SUITE_P(ReleaseAngles, PendulumPeriod, ::testing::Values(10.0, 
 
 TEST(Pendulum, EnergyFromFrameOutputsIsConserved) {
   auto a = test::assemble_named("Pendulum", {{"phi0", 120.0}});
-  const auto tr = test::simulate_into_memory(a.dae, tight(10.0));
+  const auto tr = test::simulate_into_memory(a.dae, test::tight(10.0, 1e-3));
   const Vec3d r_cm(0.0, -1.0, 0.0);
   double e0 = 0.0, worst = 0.0;
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
@@ -73,8 +64,8 @@ TEST(Pendulum, EnergyFromFrameOutputsIsConserved) {
 TEST(Pendulum, ReversedConnectionsGiveTheSameMotion) {
   auto a = test::assemble_named("Pendulum", {{"phi0", 60.0}});
   auto b = test::assemble_named("ReversedPendulum", {{"phi0", 60.0}});
-  const auto ta = test::simulate_into_memory(a.dae, tight(5.0));
-  const auto tb = test::simulate_into_memory(b.dae, tight(5.0));
+  const auto ta = test::simulate_into_memory(a.dae, test::tight(5.0, 1e-3));
+  const auto tb = test::simulate_into_memory(b.dae, test::tight(5.0, 1e-3));
   ASSERT_EQ(ta.t.size(), tb.t.size());
   double worst = 0.0;
   for (std::size_t k = 0; k < ta.t.size(); ++k)
@@ -106,8 +97,8 @@ TEST(Pendulum, PermutedDaeAgreesToTheSolverTolerance) {
   auto a = test::assemble_named("Pendulum", {{"phi0", 60.0}});
   Renamed b;
   ASSERT_NE(a.dae.variable_names()[0].substr(0, 4), b.dae.variable_names()[0].substr(0, 4));
-  const auto ta = test::simulate_into_memory(a.dae, tight(5.0));
-  const auto tb = test::simulate_into_memory(b.dae, tight(5.0));
+  const auto ta = test::simulate_into_memory(a.dae, test::tight(5.0, 1e-3));
+  const auto tb = test::simulate_into_memory(b.dae, test::tight(5.0, 1e-3));
   double worst = 0.0;
   for (std::size_t k = 0; k < ta.t.size(); ++k)
     worst = std::max(worst, std::abs(ta("rev.phi", k) - tb("b_rev.phi", k)));
