@@ -34,6 +34,10 @@ add_library(flexframe_core
   core/math.cpp
   core/model.cpp
   core/time_function.cpp
+  components/beam/cross_section.cpp
+  components/beam/invariants.cpp
+  components/dyn_beam.cpp
+  components/flexible_body.cpp
   components/fixed.cpp
   components/fixed_translation.cpp
   components/forces.cpp
@@ -57,7 +61,8 @@ add_library(flexframe_models
   models/pendulum.cpp
   models/free_fall.cpp
   models/sliding_mass.cpp
-  models/pendulum_chain.cpp)
+  models/pendulum_chain.cpp
+  models/thesis.cpp)
 target_link_libraries(flexframe_models PUBLIC flexframe_core)
 
 # ---- command line

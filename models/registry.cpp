@@ -11,9 +11,9 @@ double ParamValues::operator()(const std::string& name) const {
 }
 
 const std::vector<ModelSpec>& models() {
-  static const std::vector<ModelSpec> all = {pendulum_spec(), reversed_pendulum_spec(),
-                                             free_fall_spec(), sliding_mass_spec(),
-                                             pendulum_chain_spec()};
+  static const std::vector<ModelSpec> all = {pendulum_spec(),       reversed_pendulum_spec(),
+                                             free_fall_spec(),      sliding_mass_spec(),
+                                             pendulum_chain_spec(), force_xz_torque_xz_spec()};
   return all;
 }
 

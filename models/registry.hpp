@@ -56,5 +56,6 @@ ModelSpec reversed_pendulum_spec();
 ModelSpec free_fall_spec();
 ModelSpec sliding_mass_spec();
 ModelSpec pendulum_chain_spec();
+ModelSpec force_xz_torque_xz_spec();
 
 }  // namespace flexframe

@@ -26,6 +26,7 @@ struct Problem {
   const Dae* dae;
   Dae::Workspace ws;
   std::string error;  ///< exception text or IDA's last message
+  SUNLinearSolver ls = nullptr;
 };
 
 int residual_cb(realtype t, N_Vector yy, N_Vector yp, N_Vector rr, void* user) {
@@ -48,6 +49,11 @@ int jacobian_cb(realtype t, realtype cj, N_Vector yy, N_Vector yp, N_Vector, SUN
   try {
     load_pattern(*p->dae, J);
     p->dae->jacobian(t, cj, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), SM_DATA_S(J), p->ws);
+    // Factor afresh (with pivoting) whenever the Jacobian is re-evaluated: KLU's default refactor
+    // keeps the pivots of its first factorisation, which go stale as cj moves the weight between
+    // the y and y' columns, and its rcond check does not always notice (a beam under a step load
+    // then fails to converge at h = 1e-25).
+    SUNLinSol_KLUReInit(p->ls, J, p->dae->nnz(), SUNKLU_REINIT_PARTIAL);
     return 0;
   } catch (const std::exception& e) {
     p->error = e.what();
@@ -128,6 +134,7 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
   LinearSolver ls(SUNLinSol_KLU(y.get(), J.get(), ctx.get()));
   Ida mem(IDACreate(ctx.get()));
   void* ida = mem.get();
+  problem.ls = ls.get();
   if (!ida || !J || !ls) throw SolverError("could not create the IDA solver");
   int flag = IDAInit(ida, residual_cb, o.t_start, y.get(), yp.get());
   flag |= IDASetUserData(ida, &problem);
@@ -139,6 +146,10 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
   flag |= IDASetMaxNumSteps(ida, o.max_steps);
   flag |= IDASetStopTime(ida, o.t_end);
   if (o.max_step > 0.0) flag |= IDASetMaxStep(ida, o.max_step);
+  // The algebraic unknowns (node kinematics down to accelerations, flows) follow from the states;
+  // testing them too makes IDA resolve every stiff transient of an acceleration (a beam's high
+  // modes) and stall at h = 1e-22. Outputs are projected instead (below), so they stay exact.
+  if (!o.algebraic_error_test) flag |= IDASetSuppressAlg(ida, SUNTRUE);
   if (flag != IDA_SUCCESS) throw SolverError("IDA set-up failed: " + problem.error);
 
   const double t_first = o.t_start + std::min(o.dt_out, o.t_end - o.t_start);
@@ -191,10 +202,21 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
     IDAGetLastStep(ida, &total.last_step);
   };
   SolverStats done;  // counters of finished segments (IDAReInit resets IDA's)
+  AlgebraicSolve projector(dae);
+  std::vector<double> y_out, yp_out;
   auto solve_to = [&](double t_target, double& t_ret) {
     SolverStats now = done;
     add_counters(now);
-    IDASetMaxNumSteps(ida, std::max(1L, o.max_steps - now.steps));  // a limit for the whole run
+    if (now.steps >= o.max_steps) {
+      double t_now = 0.0;
+      IDAGetCurrentTime(ida, &t_now);
+      std::ostringstream msg;
+      msg << "IDA failed at t = " << t_now
+          << " s: the run has taken all its max_steps = " << o.max_steps
+          << " steps; raise --max-steps or loosen the tolerances";
+      throw SolverError(msg.str());
+    }
+    IDASetMaxNumSteps(ida, o.max_steps - now.steps);  // IDA's limit is per call, ours per run
     const int code = IDASolve(ida, t_target, &t_ret, y.get(), yp.get(), IDA_NORMAL);
     if (code < 0) fail(code);
   };
@@ -217,7 +239,14 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
       IDASetStopTime(ida, segment_ends[++segment]);
     }
     solve_to(t_out, t_ret);
-    output(t_ret, NV_DATA_S(y.get()), NV_DATA_S(yp.get()));
+    if (o.algebraic_error_test) {
+      output(t_ret, NV_DATA_S(y.get()), NV_DATA_S(yp.get()));
+    } else {  // algebraic values consistent with the interpolated states
+      y_out.assign(NV_DATA_S(y.get()), NV_DATA_S(y.get()) + n);
+      yp_out.assign(NV_DATA_S(yp.get()), NV_DATA_S(yp.get()) + n);
+      projector.project(t_ret, y_out, yp_out);
+      output(t_ret, y_out.data(), yp_out.data());
+    }
     ++stats.outputs;
     if (t_out >= o.t_end) break;
   }

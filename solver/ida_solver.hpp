@@ -20,6 +20,9 @@ struct SolverOptions {
   double atol = 1e-8;     ///< absolute tolerance, > 0
   double max_step = 0.0;  ///< largest step [s]; 0 = no limit
   long max_steps = 1000000;  ///< steps allowed in the whole run
+  /// Include the algebraic unknowns in IDA's local error test. Off by default: they follow from
+  /// the states (index 1), and the outputs are projected onto F = 0 at each output time instead.
+  bool algebraic_error_test = false;
 };
 
 struct SolverStats {

@@ -42,6 +42,7 @@ double max_norm(const std::vector<double>& v) {
 
 struct KluNewton::Impl {
   const Dae& dae;
+  bool factored = false;
   Context ctx = make_context();
   Vector x, b;
   Matrix J;
@@ -82,6 +83,7 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
     g.jacobian(u, SM_DATA_S(m.J.get()));
     // KLU refactors with the pivots of its first factorisation; when the matrix has changed in
     // kind (cj → 0 at the end of a continuation) they may not do: factor afresh before giving up
+    m.factored = false;
     if (SUNLinSolSetup(m.ls.get(), m.J.get()) != 0 &&
         (SUNLinSolInitialize(m.ls.get()) != 0 || SUNLinSolSetup(m.ls.get(), m.J.get()) != 0)) {
       const auto singular = SUNLinSol_KLUGetCommon(m.ls.get())->singular_col;
@@ -97,6 +99,8 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
     for (int c = 0; c < n; ++c)
       for (int p = m.dae.column_start()[c]; p < m.dae.column_start()[c + 1]; ++p)
         m.row_scale[m.dae.row_index()[p]] += std::abs(values[p]) * (std::abs(u[c]) + 1.0);
+    if (g.fixed_terms)
+      for (int i = 0; i < n; ++i) m.row_scale[i] += (*g.fixed_terms)[i];
     double backward = 0.0;
     for (int i = 0; i < n; ++i)
       backward = std::max(backward, std::abs(m.r[i]) / std::max(m.row_scale[i], 1e-300));
@@ -104,6 +108,7 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
       out.converged = true;
       return out;
     }
+    m.factored = true;
     for (int i = 0; i < n; ++i) NV_Ith_S(m.b.get(), i) = -m.r[i];
     if (SUNLinSolSolve(m.ls.get(), m.J.get(), m.x.get(), m.b.get(), 0.0) != 0) {
       out.failure = "the KLU solve failed";
@@ -141,8 +146,15 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
       return out;
     }
     if (!descended) {
-      out.failure =
-          "the line search found no descent at Newton iteration " + std::to_string(out.iterations);
+      // no step lowers the residual: at the rounding floor that is convergence, else failure
+      if (backward <= 1e3 * tol) {
+        out.converged = true;
+        return out;
+      }
+      std::ostringstream f;
+      f << "the line search found no descent at Newton iteration " << out.iterations
+        << " (backward error " << backward << ", Newton step " << step_size << ")";
+      out.failure = f.str();
       return out;
     }
     u.swap(m.trial);
@@ -152,49 +164,108 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
   return out;
 }
 
+bool KluNewton::solve_simplified(const NewtonSystem& g, std::vector<double>& u, double tol,
+                                 int max_iterations) {
+  Impl& m = *impl_;
+  if (!m.factored) return false;
+  const int n = m.dae.size();
+  auto backward = [&]() {
+    double worst = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double e = std::abs(m.r[i]) / std::max(m.row_scale[i], 1e-300);
+      worst = std::isnan(e) ? INFINITY : std::max(worst, e);
+    }
+    return worst;
+  };
+  g.residual(u, m.r);
+  double previous = INFINITY;
+  for (int it = 0; it < max_iterations; ++it) {
+    const double e = backward();
+    if (e <= tol) return true;
+    if (!(e < 0.5 * previous)) return false;  // too slow with the old factorisation
+    previous = e;
+    for (int i = 0; i < n; ++i) NV_Ith_S(m.b.get(), i) = -m.r[i];
+    if (SUNLinSolSolve(m.ls.get(), m.J.get(), m.x.get(), m.b.get(), 0.0) != 0) return false;
+    for (int i = 0; i < n; ++i) u[i] += NV_Ith_S(m.x.get(), i);
+    g.residual(u, m.r);
+  }
+  return backward() <= tol;
+}
+
+AlgebraicSolve::AlgebraicSolve(const Dae& dae)
+    : dae_(dae),
+      newton_(dae),
+      ws_(dae.make_workspace()),
+      y_(dae.size()),
+      yp_(dae.size()),
+      j1_(dae.nnz()),
+      fixed_(dae.size()) {}
+
+void AlgebraicSolve::solve(double time, const std::vector<double>& y_diff, std::vector<double>& u,
+                           bool reuse) {
+  const int n = dae_.size();
+  const auto& diff = dae_.differential();
+  auto split = [&](const std::vector<double>& uu) {
+    for (int i = 0; i < n; ++i) {
+      y_[i] = diff[i] ? y_diff[i] : uu[i];
+      yp_[i] = diff[i] ? uu[i] : 0.0;
+    }
+  };
+  NewtonSystem g;
+  g.residual = [&](const std::vector<double>& uu, std::vector<double>& r) {
+    split(uu);
+    dae_.residual(time, y_.data(), yp_.data(), r.data(), ws_);
+  };
+  g.jacobian = [&](const std::vector<double>& uu, double* values) {
+    split(uu);
+    // column j: dF/dy_j (algebraic) or dF/dy'_j = J(cj = 1) − J(cj = 0) (differential)
+    dae_.jacobian(time, 0.0, y_.data(), yp_.data(), values, ws_);
+    dae_.jacobian(time, 1.0, y_.data(), yp_.data(), j1_.data(), ws_);
+    std::fill(fixed_.begin(), fixed_.end(), 0.0);
+    for (int c = 0; c < n; ++c)
+      if (diff[c])
+        for (int p = dae_.column_start()[c]; p < dae_.column_start()[c + 1]; ++p) {
+          // the held state y_c contributes |∂F/∂y_c|·|y_c| to its rows' rounding
+          fixed_[dae_.row_index()[p]] += std::abs(values[p]) * (std::abs(y_[c]) + 1.0);
+          values[p] = j1_[p] - values[p];
+        }
+  };
+  g.fixed_terms = &fixed_;
+  const std::vector<double> u0 = u;
+  if (reuse && newton_.solve_simplified(g, u, 1e-13, 6)) return;
+  u = u0;
+  const NewtonOutcome out = newton_.solve(g, u, 1e-14, 60);  // backward error at rounding level
+  if (!out.converged) {
+    std::vector<double> r(n);
+    g.residual(u, r);
+    std::ostringstream s;
+    s << "consistent values at t = " << time << " s not found: " << out.failure;
+    if (out.singular_column >= 0)
+      s << " (" << (diff[out.singular_column] ? "der(" : "")
+        << dae_.variable_names()[out.singular_column] << (diff[out.singular_column] ? ")" : "")
+        << " is not determined: is there inertia on that joint or body?)";
+    s << "; largest residuals: " << largest(dae_.equation_names(), r, 5);
+    throw SolverError(s.str());
+  }
+}
+
+void AlgebraicSolve::project(double t, std::vector<double>& y, std::vector<double>& yp) {
+  const int n = dae_.size();
+  const auto& diff = dae_.differential();
+  std::vector<double>& u = u_;
+  u.resize(n);
+  for (int i = 0; i < n; ++i) u[i] = diff[i] ? yp[i] : y[i];
+  solve(t, y, u, /*reuse=*/true);
+  for (int i = 0; i < n; ++i) (diff[i] ? yp[i] : y[i]) = u[i];
+}
+
 void consistent_initial_values(const Dae& dae, double t, std::vector<double>& y,
                                std::vector<double>& yp) {
   const int n = dae.size();
   const auto& diff = dae.differential();
-  auto ws = dae.make_workspace();
-  KluNewton newton(dae);
-  std::vector<double> yy(n), yyp(n), j1(dae.nnz());
-  // unknowns u: y_j for algebraic j, y'_j for differential j; the differential y stay as given
+  AlgebraicSolve algebraic(dae);
   auto solve_at = [&](double time, const std::vector<double>& y_diff, std::vector<double>& u) {
-    auto split = [&](const std::vector<double>& uu) {
-      for (int i = 0; i < n; ++i) {
-        yy[i] = diff[i] ? y_diff[i] : uu[i];
-        yyp[i] = diff[i] ? uu[i] : 0.0;
-      }
-    };
-    NewtonSystem g;
-    g.residual = [&](const std::vector<double>& uu, std::vector<double>& r) {
-      split(uu);
-      dae.residual(time, yy.data(), yyp.data(), r.data(), ws);
-    };
-    g.jacobian = [&](const std::vector<double>& uu, double* values) {
-      split(uu);
-      // column j: dF/dy_j (algebraic) or dF/dy'_j = J(cj = 1) − J(cj = 0) (differential)
-      dae.jacobian(time, 0.0, yy.data(), yyp.data(), values, ws);
-      dae.jacobian(time, 1.0, yy.data(), yyp.data(), j1.data(), ws);
-      for (int c = 0; c < n; ++c)
-        if (diff[c])
-          for (int p = dae.column_start()[c]; p < dae.column_start()[c + 1]; ++p)
-            values[p] = j1[p] - values[p];
-    };
-    const NewtonOutcome out = newton.solve(g, u, 1e-14, 60);  // backward error at rounding level
-    if (!out.converged) {
-      std::vector<double> r(n);
-      g.residual(u, r);
-      std::ostringstream s;
-      s << "consistent initial values at t = " << time << " s not found: " << out.failure;
-      if (out.singular_column >= 0)
-        s << " (" << (diff[out.singular_column] ? "der(" : "")
-          << dae.variable_names()[out.singular_column] << (diff[out.singular_column] ? ")" : "")
-          << " is not determined: is there inertia on that joint or body?)";
-      s << "; largest residuals: " << largest(dae.equation_names(), r, 5);
-      throw SolverError(s.str());
-    }
+    algebraic.solve(time, y_diff, u, /*reuse=*/false);
   };
   std::vector<double> u(n);
   for (int i = 0; i < n; ++i) u[i] = diff[i] ? yp[i] : y[i];

@@ -15,6 +15,9 @@ struct NewtonSystem {
   std::function<void(const std::vector<double>& u, std::vector<double>& r)> residual;
   /// values (in dae's CSC order) = dG/du
   std::function<void(const std::vector<double>& u, double* values)> jacobian;
+  /// Optional, per equation: the size of the terms from variables held fixed (not in u), added
+  /// to the row sizes of the backward error; filled by `jacobian`.
+  const std::vector<double>* fixed_terms = nullptr;
 };
 
 struct NewtonOutcome {
@@ -37,10 +40,31 @@ class KluNewton {
   /// Never throws for a singular Jacobian or non-convergence: the outcome says so.
   NewtonOutcome solve(const NewtonSystem& g, std::vector<double>& u, double tol,
                       int max_iterations);
+  /// Newton iterations with the factorisation of the last solve() (no new Jacobian); false if
+  /// there is none, or the iterations do not at least halve the backward error each time.
+  bool solve_simplified(const NewtonSystem& g, std::vector<double>& u, double tol,
+                        int max_iterations);
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+/// The algebraic y and the differential y' of F(t, y, y') = 0 for given differential y.
+class AlgebraicSolve {
+ public:
+  explicit AlgebraicSolve(const Dae& dae);
+  /// u holds y_j (algebraic j) and y'_j (differential j), updated in place; with `reuse`, the
+  /// last factorisation is tried first. @throws SolverError naming the largest residuals.
+  void solve(double time, const std::vector<double>& y_diff, std::vector<double>& u, bool reuse);
+  /// Makes (y, y') consistent at t, keeping the differential y.
+  void project(double t, std::vector<double>& y, std::vector<double>& yp);
+
+ private:
+  const Dae& dae_;
+  KluNewton newton_;
+  Dae::Workspace ws_;
+  std::vector<double> y_, yp_, j1_, u_, fixed_;
 };
 
 /// "name (value)" for the `count` entries of largest magnitude.

@@ -137,8 +137,8 @@ TEST(Cli, FailedRunKeepsItsRowsAndSaysWhereItFailed) {
   const std::string csv = ::testing::TempDir() + "cli_failed.csv";
   const Output o = flexframe("run Pendulum --max-steps 40 --dt-out 1e-3 --out " + csv);
   EXPECT_EQ(o.status, 1);
-  EXPECT_THAT(o.err, AllOf(HasSubstr("IDA failed at t ="), HasSubstr("IDA_TOO_MUCH_WORK"),
-                           HasSubstr("largest weighted local errors"), HasSubstr("kept")));
+  EXPECT_THAT(
+      o.err, AllOf(HasSubstr("IDA failed at t ="), HasSubstr("max_steps = 40"), HasSubstr("kept")));
   const auto c = read_csv(csv, {"rev.phi"});
   EXPECT_GT(c.at("time").size(), 1u);  // the rows before the failure are on disk
 }

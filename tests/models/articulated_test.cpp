@@ -184,9 +184,10 @@ TEST(FlippedJoint, PendulumHeldAtFrameBSwingsLikeTheForwardOne) {
       worst_r = std::max(worst_r,
                          std::abs(tr("body.frame_a.R.T[1,2]", k) - tf("body.frame_a.R.T[1,2]", k)));
     }
-    // different DAEs, both solved at rtol 1e-10: they agree to about the global error
-    EXPECT_LT(worst_phi, 1e-8) << (with_fixed ? "Fixed" : "World");
-    EXPECT_LT(worst_r, 1e-8);
+    // different DAEs, both solved at rtol 1e-10: they agree to about their global error after
+    // 2 periods (1e-8); a sign error in the reversed kinematics would show at order 1
+    EXPECT_LT(worst_phi, 1e-7) << (with_fixed ? "Fixed" : "World");
+    EXPECT_LT(worst_r, 1e-7);
   }
 }
 

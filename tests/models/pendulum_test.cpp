@@ -57,8 +57,9 @@ TEST(Pendulum, EnergyFromFrameOutputsIsConserved) {
     if (k == 0) e0 = e;
     worst = std::max(worst, std::abs(e - e0));
   }
-  // relative to m·g·L; the solver's tolerance 1e-10 over ~7 periods leaves room below 1e-8
-  EXPECT_LT(worst / kG, 1e-8);
+  // relative to m·g·L. IDA controls the local error of the states (rtol 1e-10); over ~7 periods
+  // (~2000 steps) the global error of the energy grows to a few 1e-8, a wrong term gives 1e-2
+  EXPECT_LT(worst / kG, 1e-7);
 }
 
 TEST(Pendulum, ReversedConnectionsGiveTheSameMotion) {

@@ -1,0 +1,164 @@
+#include "components/beam/invariants.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/errors.hpp"
+
+namespace flexframe {
+
+namespace {
+
+// 5-point Gauss–Legendre on [0, 1]: exact for polynomials of degree 9 (the invariants need 7).
+constexpr double kGaussX[5] = {0.046910077030668, 0.230765344947158, 0.5, 0.769234655052842,
+                               0.953089922969332};
+constexpr double kGaussW[5] = {0.118463442528095, 0.239314335249683, 0.284444444444444,
+                               0.239314335249683, 0.118463442528095};
+
+void check(const BeamSpec& b) {
+  auto fail = [](const char* name, double v) {
+    std::ostringstream s;
+    s << "beam." << name << ": must be positive and finite (" << v << ")";
+    throw ParameterError(s.str());
+  };
+  for (auto [name, v] : {std::pair{"L", b.L},
+                         {"E", b.E},
+                         {"G", b.G},
+                         {"rho", b.rho},
+                         {"A", b.section.A},
+                         {"I_y", b.section.I_y},
+                         {"I_z", b.section.I_z},
+                         {"K_v", b.section.K_v}})
+    if (!(v > 0.0) || !std::isfinite(v)) fail(name, v);
+  if (b.nelm < 1 || b.nelm > 10000) fail("nelm", b.nelm);
+}
+
+FlexibleInvariants zero(int n) {
+  FlexibleInvariants inv;
+  inv.n = n;
+  for (auto& r : inv.US) r = Eigen::RowVectorXd::Zero(n);
+  inv.Sbar = Eigen::MatrixXd::Zero(3, n);
+  for (auto& s : inv.Skl) s = Eigen::MatrixXd::Zero(n, n);
+  inv.mff = Eigen::MatrixXd::Zero(n, n);
+  inv.K = Eigen::MatrixXd::Zero(n, n);
+  return inv;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 3, 12> beam_shape(double xi, double y, double z, double l) {
+  const double x2 = xi * xi, x3 = x2 * xi;
+  const double h1 = 1 - 3 * x2 + 2 * x3, h2 = 3 * x2 - 2 * x3;    // Hermite, displacement
+  const double g1 = (xi - 2 * x2 + x3) * l, g2 = (-x2 + x3) * l;  // Hermite, slope
+  Eigen::Matrix<double, 3, 12> S = Eigen::Matrix<double, 3, 12>::Zero();
+  S(0, 0) = 1 - xi;  // axial, linear
+  S(0, 6) = xi;
+  S(1, 1) = h1;  // v with θz = dv/dx
+  S(1, 5) = g1;
+  S(1, 7) = h2;
+  S(1, 11) = g2;
+  S(2, 2) = h1;  // w with θy = −dw/dx
+  S(2, 4) = -g1;
+  S(2, 8) = h2;
+  S(2, 10) = -g2;
+  S(1, 3) = -(1 - xi) * z;  // torsion, linear: the section turns by θx about x
+  S(2, 3) = (1 - xi) * y;
+  S(1, 9) = -xi * z;
+  S(2, 9) = xi * y;
+  return S;
+}
+
+Eigen::Matrix<double, 12, 12> beam_element_stiffness(const BeamSpec& b, double l) {
+  const double EA = b.E * b.section.A, EIy = b.E * b.section.I_y, EIz = b.E * b.section.I_z;
+  const double GK = b.G * b.section.K_v;
+  Eigen::Matrix<double, 12, 12> K = Eigen::Matrix<double, 12, 12>::Zero();
+  auto pair = [&](int i, int j, double kii, double kij) {  // symmetric 2-node coupling
+    K(i, i) += kii;
+    K(j, j) += kii;
+    K(i, j) += kij;
+    K(j, i) += kij;
+  };
+  pair(0, 6, EA / l, -EA / l);  // axial
+  pair(3, 9, GK / l, -GK / l);  // torsion
+  // bending in the x-y plane: dofs v1 (1), θz1 (5), v2 (7), θz2 (11)
+  const int vz[4] = {1, 5, 7, 11};
+  const double kz[4][4] = {{12, 6 * l, -12, 6 * l},
+                           {6 * l, 4 * l * l, -6 * l, 2 * l * l},
+                           {-12, -6 * l, 12, -6 * l},
+                           {6 * l, 2 * l * l, -6 * l, 4 * l * l}};
+  // bending in the x-z plane: dofs w1 (2), θy1 (4), w2 (8), θy2 (10); θy = −dw/dx flips signs
+  const int wy[4] = {2, 4, 8, 10};
+  const double sign[4] = {1, -1, 1, -1};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) {
+      K(vz[r], vz[c]) += EIz / (l * l * l) * kz[r][c];
+      K(wy[r], wy[c]) += EIy / (l * l * l) * kz[r][c] * sign[r] * sign[c];
+    }
+  return K;
+}
+
+FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j, bool thin) {
+  check(b);
+  const double l = b.L / b.nelm;
+  FlexibleInvariants inv = zero(12);
+  // section rule: (±a, 0), (0, ±c) with weights A/4 reproduce ∫dA, ∫y² = I_z, ∫z² = I_y exactly
+  const double a = std::sqrt(2.0 * b.section.I_z / b.section.A);
+  const double c = std::sqrt(2.0 * b.section.I_y / b.section.A);
+  const double ys[4] = {a, -a, 0, 0}, zs[4] = {0, 0, c, -c};
+  const int n_section = thin ? 1 : 4;
+  for (int g = 0; g < 5; ++g) {
+    const double xi = kGaussX[g];
+    for (int s = 0; s < n_section; ++s) {
+      const double y = thin ? 0.0 : ys[s], z = thin ? 0.0 : zs[s];
+      const double dm = b.rho * l * kGaussW[g] * b.section.A / n_section;
+      const Eigen::Matrix<double, 3, 12> S = beam_shape(xi, y, z, l);
+      const Vec3d u0((j - 1 + xi) * l, y, z);
+      inv.m += dm;
+      inv.U += dm * u0;
+      inv.Ukl += dm * u0 * u0.transpose();
+      inv.Sbar += dm * S;
+      for (int k = 0; k < 3; ++k)
+        for (int m = 0; m < 3; ++m) {
+          inv.US[3 * k + m] += dm * u0(k) * S.row(m);
+          inv.Skl[3 * k + m] += dm * S.row(k).transpose() * S.row(m);
+        }
+    }
+  }
+  inv.mff = inv.Skl[0] + inv.Skl[4] + inv.Skl[8];
+  inv.K = beam_element_stiffness(b, l);
+  return inv;
+}
+
+FlexibleInvariants beam_invariants(const BeamSpec& b, bool thin) {
+  check(b);
+  const int n_all = 6 * (b.nelm + 1), n = 6 * b.nelm;
+  FlexibleInvariants all = zero(n_all);
+  for (int j = 1; j <= b.nelm; ++j) {
+    const FlexibleInvariants e = beam_element_invariants(b, j, thin);
+    const int o = 6 * (j - 1);  // element dofs are global dofs o .. o + 11
+    all.m += e.m;
+    all.U += e.U;
+    all.Ukl += e.Ukl;
+    all.Sbar.middleCols(o, 12) += e.Sbar;
+    for (int k = 0; k < 9; ++k) {
+      all.US[k].segment(o, 12) += e.US[k];
+      all.Skl[k].block(o, o, 12, 12) += e.Skl[k];
+    }
+    all.K.block(o, o, 12, 12) += e.K;
+  }
+  // tangent frame at frame_a: node 1 is clamped to the reference frame, its dofs removed
+  FlexibleInvariants inv = zero(n);
+  inv.m = all.m;
+  inv.U = all.U;
+  inv.Ukl = all.Ukl;
+  inv.Sbar = all.Sbar.rightCols(n);
+  for (int k = 0; k < 9; ++k) {
+    inv.US[k] = all.US[k].tail(n);
+    inv.Skl[k] = all.Skl[k].bottomRightCorner(n, n);
+  }
+  inv.mff = inv.Skl[0] + inv.Skl[4] + inv.Skl[8];
+  inv.K = all.K.bottomRightCorner(n, n);
+  return inv;
+}
+
+}  // namespace flexframe

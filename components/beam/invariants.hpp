@@ -1,0 +1,62 @@
+// components/beam/invariants.hpp — inertia invariants of a flexible body in the floating frame of
+// reference (thesis §3–4), and their computation for the 3-D beam by Gauss quadrature.
+//
+// A material point sits at ū = ū0 + S·q in the reference frame (frame_a), with q the N
+// deformation coordinates. Everything the equations of motion need is an integral over the
+// undeformed volume:
+//   m = ∫ρ,  Ū = ∫ρ·ū0,  Ū_kl = ∫ρ·ū0_k·ū0_l,  ŪS_kl = ∫ρ·ū0_k·S_l (row),
+//   S̄ = ∫ρ·S,  S̄_kl = ∫ρ·S_kᵀ·S_l,  m_ff = S̄_11 + S̄_22 + S̄_33,
+// with S_k the k-th row of S. Together with K and C they are the data of a FlexibleBody, so a body
+// whose invariants come from elsewhere (an FE model) can use the same component.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+
+#include "components/beam/cross_section.hpp"
+#include "core/math.hpp"
+
+namespace flexframe {
+
+struct FlexibleInvariants {
+  int n = 0;                             ///< deformation coordinates N
+  double m = 0.0;                        ///< mass [kg]
+  Vec3d U = Vec3d::Zero();               ///< ∫ρ·ū0 [kg·m]
+  Mat3d Ukl = Mat3d::Zero();             ///< ∫ρ·ū0_k·ū0_l [kg·m²]
+  std::array<Eigen::RowVectorXd, 9> US;  ///< US[3k + l] = ∫ρ·ū0_k·S_l (1 × N)
+  Eigen::MatrixXd Sbar;                  ///< ∫ρ·S (3 × N)
+  std::array<Eigen::MatrixXd, 9> Skl;    ///< Skl[3k + l] = ∫ρ·S_kᵀ·S_l (N × N)
+  Eigen::MatrixXd mff, K;                ///< mass and stiffness of the deformation (N × N)
+};
+
+/// Geometry and material of a straight prismatic beam along the x axis of frame_a.
+struct BeamSpec {
+  double L = 1.0;     ///< length [m]
+  int nelm = 5;       ///< number of equal elements
+  double E = 70e9;    ///< Young's modulus [Pa]
+  double G = 26e9;    ///< shear modulus [Pa]
+  double rho = 2700;  ///< density [kg/m³]
+  CrossSection section = CrossSection::rectangle(0.05, 0.05);
+};
+
+/// Shape functions of the 12-dof Euler–Bernoulli element (thesis (41)) at ξ ∈ [0, 1], for a
+/// material point at (y, z) in the section: rows u_x, u_y, u_z; columns the node dofs
+/// (u, v, w, θx, θy, θz) of node 1, then node 2. The torsion columns carry the section position
+/// (u_y = −θx·z, u_z = θx·y), so the section's polar inertia J_x = ρ·(I_y + I_z) enters every
+/// invariant; the rotary inertia of bending is neglected (Euler–Bernoulli).
+Eigen::Matrix<double, 3, 12> beam_shape(double xi, double y, double z, double l);
+
+/// Element stiffness (thesis (51)) of an element of length l.
+Eigen::Matrix<double, 12, 12> beam_element_stiffness(const BeamSpec& b, double l);
+
+/// Invariants of element j (1-based) with its 12 dofs, by Gauss quadrature (5 points along the
+/// element, a 4-point section rule exact for the second moments). With `thin`, the section is
+/// collapsed to its axis, as in the thesis's appendix B.
+FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j, bool thin = false);
+
+/// Invariants of the whole beam with the tangent reference frame at frame_a: node 1's six dofs
+/// are removed, so N = 6·nelm; frame_b's dofs are the last six (u, v, w, θx, θy, θz).
+/// @throws ParameterError for non-positive dimensions or material constants.
+FlexibleInvariants beam_invariants(const BeamSpec& b, bool thin = false);
+
+}  // namespace flexframe
