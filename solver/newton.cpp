@@ -92,6 +92,7 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
           "the Jacobian is singular at Newton iteration " + std::to_string(out.iterations);
       return out;
     }
+    m.factored = true;
     // Backward error: each residual against the size of the terms it is made of, estimated as
     // Σ_j |∂G_i/∂u_j|·(|u_j| + 1). At ~1e-13 the residual is rounding noise, whatever its unit.
     std::fill(m.row_scale.begin(), m.row_scale.end(), 0.0);
@@ -108,7 +109,6 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
       out.converged = true;
       return out;
     }
-    m.factored = true;
     for (int i = 0; i < n; ++i) NV_Ith_S(m.b.get(), i) = -m.r[i];
     if (SUNLinSolSolve(m.ls.get(), m.J.get(), m.x.get(), m.b.get(), 0.0) != 0) {
       out.failure = "the KLU solve failed";
@@ -231,9 +231,9 @@ void AlgebraicSolve::solve(double time, const std::vector<double>& y_diff, std::
         }
   };
   g.fixed_terms = &fixed_;
-  const std::vector<double> u0 = u;
+  u0_ = u;
   if (reuse && newton_.solve_simplified(g, u, 1e-13, 6)) return;
-  u = u0;
+  u = u0_;
   const NewtonOutcome out = newton_.solve(g, u, 1e-14, 60);  // backward error at rounding level
   if (!out.converged) {
     std::vector<double> r(n);

@@ -64,7 +64,7 @@ class AlgebraicSolve {
   const Dae& dae_;
   KluNewton newton_;
   Dae::Workspace ws_;
-  std::vector<double> y_, yp_, j1_, u_, fixed_;
+  std::vector<double> y_, yp_, j1_, u_, u0_, fixed_;
 };
 
 /// "name (value)" for the `count` entries of largest magnitude.
