@@ -11,9 +11,12 @@ double ParamValues::operator()(const std::string& name) const {
 }
 
 const std::vector<ModelSpec>& models() {
-  static const std::vector<ModelSpec> all = {pendulum_spec(),       reversed_pendulum_spec(),
-                                             free_fall_spec(),      sliding_mass_spec(),
-                                             pendulum_chain_spec(), force_xz_torque_xz_spec()};
+  static const std::vector<ModelSpec> all = [] {
+    std::vector<ModelSpec> m = {pendulum_spec(), reversed_pendulum_spec(), free_fall_spec(),
+                                sliding_mass_spec(), pendulum_chain_spec()};
+    for (ModelSpec& s : thesis_specs()) m.push_back(std::move(s));
+    return m;
+  }();
   return all;
 }
 

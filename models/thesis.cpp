@@ -1,13 +1,23 @@
 // models/thesis.cpp — the thesis's test models (chapter 8) built on DynBeam: a 1 m aluminium
-// beam, 50 mm × 50 mm, nelm = 5, clamped at frame_a, loads resolved in world at frame_b.
+// beam, 50 mm × 50 mm, nelm = 5, clamped at frame_a, loads resolved in world at frame_b; their
+// Reversed variants (every connect reversed, components added in reverse order), the Flipped
+// ones (the beam turned round), the free beam, and chains of beams.
+#include <cmath>
+#include <functional>
+
 #include "components/dyn_beam.hpp"
 #include "components/fixed.hpp"
 #include "components/forces.hpp"
+#include "components/prismatic.hpp"
+#include "components/rigid_body.hpp"
+#include "core/errors.hpp"
 #include "models/registry.hpp"
 
 namespace flexframe {
 
 namespace {
+
+constexpr double kPi = 3.14159265358979323846;
 
 std::vector<ParamSpec> beam_params() {
   return {{"L", 1.0, "m", "beam length"},
@@ -17,16 +27,24 @@ std::vector<ParamSpec> beam_params() {
           {"G", 26e9, "Pa", "shear modulus"},
           {"rho", 2700.0, "kg/m3", "density"},
           {"nelm", 5.0, "1", "number of beam elements"},
-          {"zeta", 0.1, "1", "Rayleigh damping ratio at f1 and f2"},
+          {"zeta", 0.1, "1", "Rayleigh damping ratio at f1 and f2 (0: undamped)"},
           {"f1", 41.0, "Hz", "lower frequency of the Rayleigh fit"},
           {"f2", 1000.0, "Hz", "upper frequency of the Rayleigh fit"},
           {"scale", 1.0, "1", "factor on every load (for the proportionality tests)"}};
 }
 
-DynBeam::Params beam_from(const ParamValues& p) {
+int whole(const ParamValues& p, const std::string& name, int lo, int hi) {
+  const double v = p(name);
+  if (!(v >= lo && v <= hi && v == std::floor(v)))
+    throw ParameterError(name + ": must be a whole number from " + std::to_string(lo) + " to " +
+                         std::to_string(hi) + " (" + std::to_string(v) + ")");
+  return static_cast<int>(v);
+}
+
+DynBeam::Params beam_from(const ParamValues& p, double length_factor = 1.0, int nelm = 0) {
   DynBeam::Params b;
-  b.beam.L = p("L");
-  b.beam.nelm = static_cast<int>(p("nelm"));
+  b.beam.L = p("L") * length_factor;
+  b.beam.nelm = nelm > 0 ? nelm : whole(p, "nelm", 1, 1000);
   b.beam.E = p("E");
   b.beam.G = p("G");
   b.beam.rho = p("rho");
@@ -40,34 +58,265 @@ LoadFunctions constant(const Vec3d& v) {
   return {TimeFunction::constant(v(0)), TimeFunction::constant(v(1)), TimeFunction::constant(v(2))};
 }
 
-SolverOptions thesis_defaults() {
+SolverOptions thesis_defaults(double t_end = 1.0) {
   SolverOptions o;
-  o.t_end = 1.0;
+  o.t_end = t_end;
   o.dt_out = 1e-3;
   o.rtol = 1e-7;
   o.atol = 1e-10;
   return o;
 }
 
+/// Adds components in the given or the reverse order, and connects in the given or the reverse
+/// direction and order: the same model either way.
+class Builder {
+ public:
+  Builder(Model& m, bool reversed) : m_(m), reversed_(reversed) {}
+  void add(std::function<void()> f) { adds_.push_back(std::move(f)); }
+  void connect(const Frame* const* a, const Frame* const* b) { connects_.emplace_back(a, b); }
+  void build() {
+    if (reversed_) {
+      for (auto it = adds_.rbegin(); it != adds_.rend(); ++it) (*it)();
+      for (auto it = connects_.rbegin(); it != connects_.rend(); ++it)
+        m_.connect(**it->second, **it->first);
+    } else {
+      for (auto& f : adds_) f();
+      for (auto& [a, b] : connects_) m_.connect(**a, **b);
+    }
+  }
+
+ private:
+  Model& m_;
+  bool reversed_;
+  std::vector<std::function<void()>> adds_;
+  std::vector<std::pair<const Frame* const*, const Frame* const*>> connects_;
+};
+
+/// A clamped beam loaded at its free end (thesis tests 1, 2 and the reaction tests).
+struct LoadCase {
+  Vec3d force, torque;
+  bool gravity;
+};
+
+void build_loaded(Model& m, const ParamValues& p, const LoadCase& c, bool reversed) {
+  const double s = p("scale");
+  const Frame *world_b = nullptr, *clamp_b = nullptr, *beam_a = nullptr, *beam_b = nullptr,
+              *force_b = nullptr, *torque_b = nullptr;
+  Builder b(m, reversed);
+  b.add([&] {
+    world_b = &m.add<World>("world", World::Params{c.gravity ? Vec3d(0, -9.81, 0) : Vec3d::Zero()})
+                   .frame_b;
+  });
+  b.add([&] { clamp_b = &m.add<Fixed>("clamp").frame_b; });
+  b.add([&] {
+    auto& beam = m.add<DynBeam>("beam", beam_from(p));
+    beam_a = &beam.frame_a;
+    beam_b = &beam.frame_b;
+  });
+  b.add([&] {
+    force_b = &m.add<WorldForce>("force", WorldForce::Params{constant(c.force * s)}).frame_b;
+  });
+  b.add([&] {
+    torque_b = &m.add<WorldTorque>("torque", WorldTorque::Params{constant(c.torque * s)}).frame_b;
+  });
+  b.connect(&clamp_b, &beam_a);
+  b.connect(&beam_b, &force_b);
+  b.connect(&beam_b, &torque_b);
+  b.build();
+  (void)world_b;
+}
+
+/// The prescribed-translation tests: a prismatic joint drives frame_a with 0.1·sin(2π·10·t) m.
+void build_translation(Model& m, const ParamValues& p, const Vec3d& axis, bool reversed) {
+  const Frame *world_b = nullptr, *slider_a = nullptr, *slider_b = nullptr, *beam_a = nullptr;
+  Builder b(m, reversed);
+  b.add([&] { world_b = &m.add<World>("world", World::Params{Vec3d::Zero()}).frame_b; });
+  b.add([&] {
+    Prismatic::Params sp;
+    sp.n = axis;
+    sp.axis.motion = TimeFunction::sine(0.1 * p("scale"), 10.0);
+    auto& slider = m.add<Prismatic>("slider", sp);
+    slider_a = &slider.frame_a;
+    slider_b = &slider.frame_b;
+  });
+  b.add([&] { beam_a = &m.add<DynBeam>("beam", beam_from(p)).frame_a; });
+  b.connect(&world_b, &slider_a);
+  b.connect(&slider_b, &beam_a);
+  b.build();
+}
+
+ModelSpec loaded_spec(const std::string& name, const std::string& what, const LoadCase& c,
+                      bool reversed) {
+  return {name + (reversed ? "Reversed" : ""),
+          what + (reversed ? " (every connect reversed, components in reverse order)" : ""),
+          beam_params(), thesis_defaults(),
+          [c, reversed](Model& m, const ParamValues& p) { build_loaded(m, p, c, reversed); }};
+}
+
+ModelSpec translation_spec(const std::string& name, const Vec3d& axis, bool reversed) {
+  return {name + (reversed ? "Reversed" : ""),
+          "prismatic joint drives frame_a with 0.1·sin(2π·10·t) m along world " +
+              name.substr(name.size() - 1) + (reversed ? " (reversed connects)" : ""),
+          beam_params(), thesis_defaults(), [axis, reversed](Model& m, const ParamValues& p) {
+            build_translation(m, p, axis, reversed);
+          }};
+}
+
+const LoadCase kForceXZTorqueXZ{Vec3d(1000, 0, 1000), Vec3d(1000, 0, 1000), false};
+const LoadCase kForceYGTorqueY{Vec3d(0, 1000, 0), Vec3d(0, 1000, 0), true};
+const LoadCase kReactionForces{Vec3d(1000, 1000, 1000), Vec3d::Zero(), false};
+const LoadCase kReactionTorques{Vec3d::Zero(), Vec3d(1000, 1000, 1000), false};
+
+/// frame_b held: the beam's x axis points along −x of world, so frame_a sits at (L, 0, 0).
+const Mat3d kTurned = axis_rotation(Vec3d(0, 0, 1), kPi);
+
 }  // namespace
 
-ModelSpec force_xz_torque_xz_spec() {
-  return {"ForceXZTorqueXZ",
-          "thesis test 1: clamped beam, 1000 N and 1000 N·m along world x and z at frame_b, no "
-          "gravity",
-          beam_params(), thesis_defaults(), [](Model& m, const ParamValues& p) {
-            m.add<World>("world", World::Params{Vec3d::Zero()});
-            auto& clamp = m.add<Fixed>("clamp");
-            auto& beam = m.add<DynBeam>("beam", beam_from(p));
-            const double s = p("scale");
-            auto& force =
-                m.add<WorldForce>("force", WorldForce::Params{constant(Vec3d(1000, 0, 1000) * s)});
-            auto& torque = m.add<WorldTorque>(
-                "torque", WorldTorque::Params{constant(Vec3d(1000, 0, 1000) * s)});
-            m.connect(clamp.frame_b, beam.frame_a);
-            m.connect(beam.frame_b, force.frame_b);
-            m.connect(beam.frame_b, torque.frame_b);
-          }};
+std::vector<ModelSpec> thesis_specs() {
+  std::vector<ModelSpec> s;
+  for (bool reversed : {false, true}) {
+    s.push_back(loaded_spec("ForceXZTorqueXZ",
+                            "thesis test 1: clamped beam, 1000 N and 1000 N·m along world x and z "
+                            "at frame_b, no gravity",
+                            kForceXZTorqueXZ, reversed));
+    s.push_back(loaded_spec("ForceYGTorqueY",
+                            "thesis test 2: 1000 N and 1000 N·m along world y at frame_b, gravity "
+                            "along −y",
+                            kForceYGTorqueY, reversed));
+    s.push_back(translation_spec("TranslationX", Vec3d(1, 0, 0), reversed));
+    s.push_back(translation_spec("TranslationY", Vec3d(0, 1, 0), reversed));
+    s.push_back(translation_spec("TranslationZ", Vec3d(0, 0, 1), reversed));
+    s.push_back(loaded_spec("ReactionForces", "1000 N along world x, y and z at frame_b",
+                            kReactionForces, reversed));
+    s.push_back(loaded_spec("ReactionTorques", "1000 N·m about world x, y and z at frame_b",
+                            kReactionTorques, reversed));
+  }
+
+  s.push_back({"ForceXZTorqueXZFlipped",
+               "ForceXZTorqueXZ with the beam turned round: frame_b clamped at the origin, the "
+               "loads at frame_a at x = L",
+               beam_params(), thesis_defaults(), [](Model& m, const ParamValues& p) {
+                 m.add<World>("world", World::Params{Vec3d::Zero()});
+                 auto& clamp = m.add<Fixed>("clamp", Fixed::Params{Vec3d::Zero(), kTurned});
+                 auto& beam = m.add<DynBeam>("beam", beam_from(p));
+                 const double sc = p("scale");
+                 auto& force = m.add<WorldForce>(
+                     "force", WorldForce::Params{constant(kForceXZTorqueXZ.force * sc)});
+                 auto& torque = m.add<WorldTorque>(
+                     "torque", WorldTorque::Params{constant(kForceXZTorqueXZ.torque * sc)});
+                 m.connect(clamp.frame_b, beam.frame_b);
+                 m.connect(beam.frame_a, force.frame_b);
+                 m.connect(beam.frame_a, torque.frame_b);
+               }});
+
+  s.push_back({"TranslationYFlipped",
+               "TranslationY with the prismatic joint driving frame_b; frame_a is free",
+               beam_params(), thesis_defaults(), [](Model& m, const ParamValues& p) {
+                 auto& world = m.add<World>("world", World::Params{Vec3d::Zero()});
+                 Prismatic::Params sp;
+                 sp.n = Vec3d(0, 1, 0);
+                 sp.axis.motion = TimeFunction::sine(0.1 * p("scale"), 10.0);
+                 auto& slider = m.add<Prismatic>("slider", sp);
+                 auto& beam = m.add<DynBeam>("beam", beam_from(p));
+                 m.connect(world.frame_b, slider.frame_a);
+                 m.connect(slider.frame_b, beam.frame_b);  // the beam extends along −x
+               }});
+
+  {
+    auto params = beam_params();
+    for (auto& q : params)
+      if (q.name == "zeta") q.value = 0.0;  // undamped: energy must be conserved
+    params.push_back({"spin", 2.0, "rad/s", "initial angular velocity about frame_a's y axis"});
+    params.push_back({"bend", 1e-3, "m", "initial tip deflection along y (a quadratic shape)"});
+    SolverOptions o = thesis_defaults(1.0);
+    s.push_back({"FreeBeam",
+                 "an unsupported, undamped beam (a root with six rigid states), started bent "
+                 "and spinning; loads at frame_a and frame_b scaled by `scale` (0 by default)",
+                 params, o, [](Model& m, const ParamValues& p) {
+                   m.add<World>("world", World::Params{Vec3d::Zero()});
+                   DynBeam::Params bp = beam_from(p);
+                   const int n = 6 * bp.beam.nelm;
+                   bp.q_start = Eigen::VectorXd::Zero(n);
+                   for (int node = 1; node <= bp.beam.nelm; ++node) {
+                     const double x = bp.beam.L * node / bp.beam.nelm, L = bp.beam.L;
+                     bp.q_start(6 * (node - 1) + 1) = p("bend") * x * x / (L * L);  // v
+                     bp.q_start(6 * (node - 1) + 5) = p("bend") * 2 * x / (L * L);  // θz = v'
+                     bp.q_start(6 * (node - 1) + 3) = 0.5 * p("bend") * x / L;      // θx
+                   }
+                   bp.start.w_a = Vec3d(0.3, p("spin"), 0.5);
+                   bp.start.v_0 = Vec3d(0.1, 0.0, -0.2);
+                   auto& beam = m.add<DynBeam>("beam", bp);
+                   const double sc = p("scale");
+                   auto& fa = m.add<WorldForce>("load_a",
+                                                WorldForce::Params{constant(Vec3d(0, 10, 0) * sc)});
+                   auto& fb = m.add<WorldForce>(
+                       "load_b", WorldForce::Params{constant(Vec3d(0, -10, 0) * sc)});
+                   m.connect(beam.frame_a, fa.frame_b);
+                   m.connect(beam.frame_b, fb.frame_b);
+                 }});
+    for (auto& q : s.back().params)
+      if (q.name == "scale") q.value = 0.0;
+  }
+
+  {
+    auto params = beam_params();
+    params.push_back({"k", 3.0, "1", "number of beams in the chain (1 to 1000)"});
+    s.push_back({"BeamChain",
+                 "k clamped beams of nelm elements each, end to end (total length L), "
+                 "ForceXZTorqueXZ loads at the end",
+                 params, thesis_defaults(), [](Model& m, const ParamValues& p) {
+                   const int k = whole(p, "k", 1, 1000);
+                   m.add<World>("world", World::Params{Vec3d::Zero()});
+                   const Frame* previous = &m.add<Fixed>("clamp").frame_b;
+                   for (int i = 1; i <= k; ++i) {
+                     auto& beam = m.add<DynBeam>("beam" + std::to_string(i), beam_from(p, 1.0 / k));
+                     m.connect(*previous, beam.frame_a);
+                     previous = &beam.frame_b;
+                   }
+                   const double sc = p("scale");
+                   auto& force = m.add<WorldForce>(
+                       "force", WorldForce::Params{constant(kForceXZTorqueXZ.force * sc)});
+                   auto& torque = m.add<WorldTorque>(
+                       "torque", WorldTorque::Params{constant(kForceXZTorqueXZ.torque * sc)});
+                   m.connect(*previous, force.frame_b);
+                   m.connect(*previous, torque.frame_b);
+                 }});
+    for (auto& q : s.back().params)
+      if (q.name == "nelm") q.value = 5.0;
+  }
+
+  {
+    auto params = beam_params();
+    for (auto& q : params)
+      if (q.name == "nelm") q.value = 15.0;
+    s.push_back({"Beam15", "one clamped beam of 15 elements with the ForceXZTorqueXZ loads", params,
+                 thesis_defaults(), [](Model& m, const ParamValues& p) {
+                   build_loaded(m, p, kForceXZTorqueXZ, false);
+                 }});
+  }
+
+  s.push_back({"TwoBeamsAndBody",
+               "the thesis's crash case: beam, rigid body, beam, clamped, under gravity and a "
+               "tip load",
+               beam_params(), thesis_defaults(), [](Model& m, const ParamValues& p) {
+                 m.add<World>("world");
+                 auto& clamp = m.add<Fixed>("clamp");
+                 auto& beam1 = m.add<DynBeam>("beam1", beam_from(p, 0.5));
+                 BodyShape::Params bs;
+                 bs.r_AB = Vec3d(0.1, 0, 0);
+                 bs.mass.m = 2.0;
+                 bs.mass.r_CM = Vec3d(0.05, 0, 0);
+                 bs.mass.I = Mat3d::Identity() * 2e-3;
+                 auto& body = m.add<BodyShape>("body", bs);
+                 auto& beam2 = m.add<DynBeam>("beam2", beam_from(p, 0.5));
+                 auto& force = m.add<WorldForce>(
+                     "force", WorldForce::Params{constant(Vec3d(0, -500, 300) * p("scale"))});
+                 m.connect(clamp.frame_b, beam1.frame_a);
+                 m.connect(beam1.frame_b, body.frame_a);
+                 m.connect(body.frame_b, beam2.frame_a);
+                 m.connect(beam2.frame_b, force.frame_b);
+               }});
+  return s;
 }
 
 }  // namespace flexframe

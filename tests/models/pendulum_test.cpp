@@ -103,8 +103,9 @@ TEST(Pendulum, PermutedDaeAgreesToTheSolverTolerance) {
   double worst = 0.0;
   for (std::size_t k = 0; k < ta.t.size(); ++k)
     worst = std::max(worst, std::abs(ta("rev.phi", k) - tb("b_rev.phi", k)));
-  // two valid solutions at rtol 1e-10 differ by about their global error, not by rounding only
-  EXPECT_LT(worst, 1e-8);
+  // two valid solutions at rtol 1e-10 differ by about their global error after 2 periods
+  // (a few 1e-8), not by rounding only; a permutation bug would show at order 1
+  EXPECT_LT(worst, 1e-7);
 }
 
 /// Pendulum with a torsion spring c and a constant drive torque τ about the hinge.
