@@ -54,7 +54,8 @@ TEST_P(AllocationFree, ResidualAndJacobian) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllModels, AllocationFree,
-                         ::testing::Values("Pendulum", "FreeFall", "SlidingMass"));
+                         ::testing::Values("Pendulum", "FreeFall", "SlidingMass", "ForceXZTorqueXZ",
+                                           "FreeBeam"));
 
 }  // namespace
 }  // namespace flexframe

@@ -1,0 +1,106 @@
+// The thesis models: every connection direction, chains, and what each must agree with.
+#include <gtest/gtest.h>
+
+#include "tests/support.hpp"
+
+namespace flexframe {
+namespace {
+
+Vec3d position(const test::Assembled& a, const std::vector<double>& y, const std::string& frame) {
+  return Vec3d(y[a.dae.find(frame + ".r_0[1]")], y[a.dae.find(frame + ".r_0[2]")],
+               y[a.dae.find(frame + ".r_0[3]")]);
+}
+
+class ReversedVariant : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ReversedVariant, EqualsTheForwardModel) {
+  const std::string name = GetParam();
+  auto a = test::assemble_named(name), b = test::assemble_named(name + "Reversed");
+  SolverOptions o = find_model(name).defaults;
+  o.t_end = 0.03;  // the first transient: a few periods of the first mode
+  const auto ta = test::simulate_into_memory(a.dae, o), tb = test::simulate_into_memory(b.dae, o);
+  ASSERT_EQ(ta.t.size(), tb.t.size());
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < ta.t.size(); ++k)
+    for (int i = 1; i <= 3; ++i) {
+      const std::string u = "beam.u_b[" + std::to_string(i) + "]";
+      worst = std::max(worst, std::abs(ta(u, k) - tb(u, k)));
+      scale = std::max(scale, std::abs(ta(u, k)));
+    }
+  EXPECT_LE(worst, 1e-9 * scale);
+}
+
+INSTANTIATE_TEST_SUITE_P(ThesisTests, ReversedVariant,
+                         ::testing::Values("ForceXZTorqueXZ", "ForceYGTorqueY", "TranslationX",
+                                           "TranslationY", "TranslationZ", "ReactionForces",
+                                           "ReactionTorques"));
+
+TEST(ThesisStructure, ForwardReversedAndFlippedAreIndexOneWithTheSameCounts) {
+  const auto f = test::assemble_named("ForceXZTorqueXZ");
+  for (const char* other : {"ForceXZTorqueXZReversed", "ForceXZTorqueXZFlipped"}) {
+    const auto o = test::assemble_named(other);
+    EXPECT_EQ(o.dae.structure().index, 1) << other;
+    EXPECT_EQ(o.dae.structure().n_unknowns, f.dae.structure().n_unknowns) << other;
+    EXPECT_EQ(o.dae.structure().states.size(), f.dae.structure().states.size()) << other;
+  }
+  EXPECT_EQ(f.dae.structure().index, 1);
+}
+
+/// Static world displacement of the loaded point for the forward and the flipped cantilever.
+double flipped_mismatch(double scale) {
+  auto fwd = test::assemble_named("ForceXZTorqueXZ", {{"scale", scale}});
+  auto flip = test::assemble_named("ForceXZTorqueXZFlipped", {{"scale", scale}});
+  const Vec3d tip(1.0, 0.0, 0.0);
+  const Vec3d u_fwd = position(fwd, solve_static(fwd.dae).y, "beam.frame_b") - tip;
+  const Vec3d u_flip = position(flip, solve_static(flip.dae).y, "beam.frame_a") - tip;
+  return (u_fwd - u_flip).norm() / u_fwd.norm();
+}
+
+TEST(FlippedBeam, LoadedPointMovesLikeTheForwardOneUpToSecondOrderGeometry) {
+  // the flipped beam's tangent frame sits at the loaded end, so world-fixed loads rotate with it
+  // there: a second-order difference, whose relative size falls in proportion to the load
+  const double d3 = flipped_mismatch(1e-3), d4 = flipped_mismatch(1e-4),
+               d5 = flipped_mismatch(1e-5);
+  EXPECT_LT(d3, 1e-3);
+  EXPECT_NEAR(d3 / d4, 10.0, 0.5);
+  EXPECT_NEAR(d4 / d5, 10.0, 0.5);
+}
+
+double chain_mismatch(double scale) {
+  auto chain = test::assemble_named("BeamChain", {{"k", 3.0}, {"nelm", 5.0}, {"scale", scale}});
+  auto single = test::assemble_named("Beam15", {{"scale", scale}});
+  const Vec3d tip(1.0, 0.0, 0.0);
+  const Vec3d u_chain = position(chain, solve_static(chain.dae).y, "beam3.frame_b") - tip;
+  const Vec3d u_single = position(single, solve_static(single.dae).y, "beam.frame_b") - tip;
+  return (u_chain - u_single).norm() / u_single.norm();
+}
+
+TEST(BeamChain, ThreeByFiveEqualsFifteenElementsUpToSecondOrderGeometry) {
+  // each link has its own floating frame: the chain differs from one beam at second order only
+  const double d3 = chain_mismatch(1e-3), d4 = chain_mismatch(1e-4), d5 = chain_mismatch(1e-5);
+  EXPECT_LT(d3, 1e-3);
+  EXPECT_NEAR(d3 / d4, 10.0, 0.5);
+  EXPECT_NEAR(d4 / d5, 10.0, 0.5);
+}
+
+TEST(BeamChain, AHundredBeamsAssembleAndRun) {
+  auto a = test::assemble_named("BeamChain", {{"k", 100.0}, {"nelm", 1.0}});
+  EXPECT_EQ(a.dae.structure().index, 1);
+  SolverOptions o;
+  o.t_end = 1e-3;
+  o.dt_out = 1e-4;
+  EXPECT_NO_THROW(test::simulate_into_memory(a.dae, o));
+}
+
+TEST(TwoBeamsAndBody, RunsWhereDymolaCrashed) {
+  auto a = test::assemble_named("TwoBeamsAndBody");
+  SolverOptions o = find_model("TwoBeamsAndBody").defaults;
+  o.t_end = 0.05;
+  const auto tr = test::simulate_into_memory(a.dae, o);
+  // bounded: the tip stays within a few static deflections of the unloaded position
+  for (std::size_t k = 0; k < tr.t.size(); ++k)
+    EXPECT_LT(std::abs(tr("beam2.frame_b.r_0[2]", k)), 0.1) << tr.t[k];
+}
+
+}  // namespace
+}  // namespace flexframe
