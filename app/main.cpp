@@ -9,6 +9,7 @@
 #include "core/csv_writer.hpp"
 #include "core/errors.hpp"
 #include "models/registry.hpp"
+#include "models/thesis_report.hpp"
 #include "solver/ida_solver.hpp"
 
 namespace ff = flexframe;
@@ -199,6 +200,11 @@ int main(int argc, char** argv) {
   static_cmd->add_option("--set", sets, "parameter NAME=VALUE");
   static_cmd->add_option("--time", time, "time at which loads are evaluated [s]");
 
+  std::string thesis_out = "thesis-out";
+  auto* thesis_cmd = app.add_subcommand(
+      "thesis", "the main job: run the thesis's seven tests and print its tables 4-6 beside ours");
+  thesis_cmd->add_option("--out", thesis_out, "folder for one CSV per model (default thesis-out)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (app.got_subcommand("list")) return list_models();
@@ -206,6 +212,11 @@ int main(int argc, char** argv) {
     if (run_cmd->parsed()) return run(ra);
     if (structure_cmd->parsed()) return structure(model, sets);
     if (static_cmd->parsed()) return solve_static(model, sets, time);
+    if (thesis_cmd->parsed()) {
+      std::cout << ff::run_thesis(thesis_out).to_text();
+      std::cout << "CSV files in " << thesis_out << "/\n";
+      return 0;
+    }
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

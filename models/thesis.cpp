@@ -27,9 +27,14 @@ std::vector<ParamSpec> beam_params() {
           {"G", 26e9, "Pa", "shear modulus"},
           {"rho", 2700.0, "kg/m3", "density"},
           {"nelm", 5.0, "1", "number of beam elements"},
-          {"zeta", 0.1, "1", "Rayleigh damping ratio at f1 and f2 (0: undamped)"},
-          {"f1", 41.0, "Hz", "lower frequency of the Rayleigh fit"},
-          {"f2", 1000.0, "Hz", "upper frequency of the Rayleigh fit"},
+          // The thesis does not state its damping. One Rayleigh setting, ζ at the first bending
+          // (41.13 Hz) and first torsion (712.8 Hz) modes of the clamped beam, was calibrated so
+          // that ForceXZTorqueXZ's u_y(0.012 s) equals Dymola's 21.8086e-3 m (bisection on ζ at
+          // rtol 1e-9; tests/models/thesis_report_test.cpp checks it). It is used unchanged in
+          // every model: the other first amplitudes are predictions.
+          {"zeta", 0.11771, "1", "Rayleigh damping ratio at f1 and f2 (0: undamped)"},
+          {"f1", 41.13, "Hz", "lower frequency of the Rayleigh fit (first bending mode)"},
+          {"f2", 712.8, "Hz", "upper frequency of the Rayleigh fit (first torsion mode)"},
           {"scale", 1.0, "1", "factor on every load (for the proportionality tests)"}};
 }
 
