@@ -68,7 +68,7 @@ target_link_libraries(flexframe_models PUBLIC flexframe_core)
 
 # ---- command line
 find_package(CLI11 REQUIRED)
-add_executable(flexframe app/main.cpp)
+add_executable(flexframe app/main.cpp app/plot.cpp)
 target_link_libraries(flexframe PRIVATE flexframe_models CLI11::CLI11)
 add_executable(example_pendulum app/example_pendulum.cpp)
 target_link_libraries(example_pendulum PRIVATE flexframe_core)

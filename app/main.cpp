@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "app/plot.hpp"
 #include "core/assembler.hpp"
 #include "core/csv_writer.hpp"
 #include "core/errors.hpp"
@@ -160,6 +161,53 @@ int solve_static(const std::string& name, const std::vector<std::string>& sets, 
   return 0;
 }
 
+/// Figures like the thesis's 10–19, from the CSV files of `flexframe thesis`.
+void plot_thesis(const std::string& dir) {
+  const std::vector<ff::PlotSeries> u = {
+      {"beam.u_b[1]", "u_x"}, {"beam.u_b[2]", "u_y"}, {"beam.u_b[3]", "u_z"}};
+  const std::vector<ff::PlotSeries> th = {
+      {"beam.theta_b[1]", "rot_x"}, {"beam.theta_b[2]", "rot_y"}, {"beam.theta_b[3]", "rot_z"}};
+  auto one = [](const char* c, const char* t) { return std::vector<ff::PlotSeries>{{c, t}}; };
+  std::vector<ff::Figure> figs;
+  auto add = [&](const std::string& model, const std::string& fig, const std::string& title,
+                 const std::string& ylabel, const std::vector<ff::PlotSeries>& s) {
+    figs.push_back({dir + "/" + model + ".csv", dir + "/" + fig + ".svg", title, ylabel, s});
+  };
+  add("ForceXZTorqueXZ", "fig10_ForceXZTorqueXZ_translation",
+      "ForceXZTorqueXZ: frame_b relative to frame_a", "displacement [m]", u);
+  add("ForceXZTorqueXZ", "fig10_ForceXZTorqueXZ_rotation", "ForceXZTorqueXZ: frame_b rotation",
+      "rotation [rad]", th);
+  add("ForceYGTorqueY", "fig11_ForceYGTorqueY_translation",
+      "ForceYGTorqueY: frame_b relative to frame_a", "displacement [m]", u);
+  add("ForceYGTorqueY", "fig11_ForceYGTorqueY_rotation", "ForceYGTorqueY: frame_b rotation",
+      "rotation [rad]", th);
+  const char* dirs[3] = {"X", "Y", "Z"};
+  for (int i = 0; i < 3; ++i) {
+    const std::string m = std::string("Translation") + dirs[i];
+    const std::string k = std::to_string(i + 1);
+    add(m, "fig" + std::to_string(12 + 2 * i) + "_" + m + "_local",
+        m + ": local displacement of frame_b", "displacement [m]", u);
+    add(m, "fig" + std::to_string(13 + 2 * i) + "_" + m + "_global",
+        m + ": world motion of frame_b", "position [m]",
+        one(("beam.frame_b.r_0[" + k + "]").c_str(), ("r_0[" + k + "]").c_str()));
+  }
+  add("ReactionForces", "fig18_ReactionForces", "ReactionForces: cut force on the beam at frame_a",
+      "force [N]",
+      {{"beam.frame_a.f[1]", "f_x"}, {"beam.frame_a.f[2]", "f_y"}, {"beam.frame_a.f[3]", "f_z"}});
+  add("ReactionTorques", "fig19_ReactionTorques",
+      "ReactionTorques: cut torque on the beam at frame_a", "torque [N.m]",
+      {{"beam.frame_a.t[1]", "t_x"}, {"beam.frame_a.t[2]", "t_y"}, {"beam.frame_a.t[3]", "t_z"}});
+  int drawn = 0;
+  for (const auto& f : figs) {
+    const std::string err = ff::plot(f);
+    if (err.empty())
+      ++drawn;
+    else
+      std::cerr << "warning: no plot: " << err << "\n";
+  }
+  std::cout << drawn << " SVG figures in " << dir << "/\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -215,6 +263,7 @@ int main(int argc, char** argv) {
     if (thesis_cmd->parsed()) {
       std::cout << ff::run_thesis(thesis_out).to_text();
       std::cout << "CSV files in " << thesis_out << "/\n";
+      plot_thesis(thesis_out);
       return 0;
     }
   } catch (const std::exception& e) {

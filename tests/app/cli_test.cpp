@@ -158,5 +158,15 @@ TEST(Cli, VarsSelectsColumns) {
   EXPECT_THAT(flexframe("run Pendulum --vars 'nothing*'").err, HasSubstr("matches no variable"));
 }
 
+TEST(Cli, ThesisPrintsTheTablesAndDrawsTheFigures) {
+  const std::string dir = ::testing::TempDir() + "cli_thesis";
+  const Output o = flexframe("thesis --out " + dir);
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_THAT(o.out, AllOf(HasSubstr("Table 4 first amplitude"), HasSubstr("Table 5 steady state"),
+                           HasSubstr("Table 6"), HasSubstr("12 SVG figures")));
+  EXPECT_THAT(slurp(dir + "/fig10_ForceXZTorqueXZ_translation.svg"), HasSubstr("<svg"));
+  EXPECT_THAT(slurp(dir + "/ForceYGTorqueY.csv"), HasSubstr("beam.u_b[2]"));
+}
+
 }  // namespace
 }  // namespace flexframe
