@@ -4,24 +4,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/csv_writer.hpp"
+
 namespace flexframe {
 
 namespace {
-
-/// Splits a CSV header line, honouring double quotes.
-std::vector<std::string> header_fields(const std::string& line) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"')
-      quoted = !quoted;
-    else if (c == ',' && !quoted)
-      out.emplace_back();
-    else
-      out.back() += c;
-  }
-  return out;
-}
 
 std::string quote(const std::string& s) {
   std::string q = "'";
@@ -35,7 +22,7 @@ std::string plot(const Figure& fig) {
   std::ifstream in(fig.csv);
   std::string line;
   if (!in || !std::getline(in, line)) return fig.csv + ": cannot read";
-  const auto names = header_fields(line);
+  const auto names = split_csv_line(line);
   std::ostringstream script;
   script << "set terminal svg size 900,500 dynamic enhanced font 'sans,11'\n"
          << "set output " << quote(fig.svg) << "\n"

@@ -5,6 +5,20 @@
 
 namespace flexframe {
 
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (char ch : line) {
+    if (ch == '"')
+      quoted = !quoted;
+    else if (ch == ',' && !quoted)
+      out.emplace_back();
+    else
+      out.back() += ch;
+  }
+  return out;
+}
+
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& names,
                      std::vector<int> columns)
     : out_(path), columns_(std::move(columns)) {

@@ -10,6 +10,9 @@
 
 namespace flexframe {
 
+/// Splits one CSV line into fields, honouring RFC 4180 double quotes.
+std::vector<std::string> split_csv_line(const std::string& line);
+
 class CsvWriter {
  public:
   /// Opens `path` and writes the header. `columns` index into the y passed to row().

@@ -18,6 +18,20 @@ std::vector<double> Trajectory::series(const std::string& name) const {
   return s;
 }
 
+FrameState frame_state(const Trajectory& tr, const std::string& frame, std::size_t k) {
+  FrameState s;
+  for (int i = 0; i < 3; ++i) {
+    const std::string j = "[" + std::to_string(i + 1) + "]";
+    s.r(i) = tr(frame + ".r_0" + j, k);
+    s.v(i) = tr(frame + ".v_0" + j, k);
+    s.w(i) = tr(frame + ".w" + j, k);
+    for (int c = 0; c < 3; ++c)
+      s.T(i, c) =
+          tr(frame + ".R.T[" + std::to_string(i + 1) + "," + std::to_string(c + 1) + "]", k);
+  }
+  return s;
+}
+
 Assembled assemble_named(const std::string& name,
                          const std::vector<std::pair<std::string, double>>& sets) {
   const ModelSpec& spec = find_model(name);

@@ -45,6 +45,13 @@ struct Trajectory {
   std::vector<double> series(const std::string& name) const;
 };
 
+/// Pose and velocities of a frame at output k: r_0, v_0 (world), w (frame), T (world -> frame).
+struct FrameState {
+  Vec3d r, v, w;
+  Mat3d T;
+};
+FrameState frame_state(const Trajectory& tr, const std::string& frame, std::size_t k);
+
 /// A model built and assembled, kept alive together with its Dae.
 struct Assembled {
   std::unique_ptr<Model> model;

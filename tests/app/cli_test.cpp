@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/csv_writer.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {
@@ -35,28 +36,13 @@ Output flexframe(const std::string& args) {
   return {WEXITSTATUS(status), slurp(base + ".out"), slurp(base + ".err")};
 }
 
-/// Splits one CSV line, honouring double quotes.
-std::vector<std::string> fields(const std::string& line) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"')
-      quoted = !quoted;
-    else if (c == ',' && !quoted)
-      out.emplace_back();
-    else
-      out.back() += c;
-  }
-  return out;
-}
-
 /// Columns `names` of a CSV file, and its time column.
 std::map<std::string, std::vector<double>> read_csv(const std::string& path,
                                                     const std::vector<std::string>& names) {
   std::ifstream in(path);
   std::string line;
   std::getline(in, line);
-  const auto header = fields(line);
+  const auto header = split_csv_line(line);
   std::map<std::string, std::vector<double>> out;
   std::vector<std::pair<std::string, std::size_t>> wanted{{"time", 0}};
   for (const auto& n : names) {
@@ -65,7 +51,7 @@ std::map<std::string, std::vector<double>> read_csv(const std::string& path,
     if (it != header.end()) wanted.emplace_back(n, it - header.begin());
   }
   while (std::getline(in, line)) {
-    const auto f = fields(line);
+    const auto f = split_csv_line(line);
     for (const auto& [n, i] : wanted) out[n].push_back(std::stod(f.at(i)));
   }
   return out;

@@ -19,24 +19,6 @@ using ::testing::HasSubstr;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-/// Pose and velocities of a frame read from a trajectory.
-struct FrameState {
-  Vec3d r, v, w;
-  Mat3d T;
-};
-FrameState frame_at(const test::Trajectory& tr, const std::string& f, std::size_t k) {
-  FrameState s;
-  for (int i = 0; i < 3; ++i) {
-    const std::string j = "[" + std::to_string(i + 1) + "]";
-    s.r(i) = tr(f + ".r_0" + j, k);
-    s.v(i) = tr(f + ".v_0" + j, k);
-    s.w(i) = tr(f + ".w" + j, k);
-    for (int c = 0; c < 3; ++c)
-      s.T(i, c) = tr(f + ".R.T[" + std::to_string(i + 1) + "," + std::to_string(c + 1) + "]", k);
-  }
-  return s;
-}
-
 /// A tumbling base (BodyShape, the root) with an arm on a skew revolute, in zero gravity.
 struct FreeTwoBody {
   Model m;
@@ -84,7 +66,7 @@ TEST(FreeArticulatedBody, ConservesEnergyAndMomentaInZeroGravity) {
     Vec3d p = Vec3d::Zero(), l = Vec3d::Zero();
     for (auto [frame, mass] :
          {std::pair{"base.frame_a", &s.base_mass}, {"arm.frame_a", &s.arm_mass}}) {
-      const FrameState f = frame_at(tr, frame, k);
+      const test::FrameState f = test::frame_state(tr, frame, k);
       const Vec3d r_cm = f.r + f.T.transpose() * mass->r_CM;
       const Vec3d v_cm = f.v + f.T.transpose() * f.w.cross(mass->r_CM);
       e += 0.5 * mass->m * v_cm.squaredNorm() + 0.5 * f.w.dot(mass->I * f.w);

@@ -23,17 +23,9 @@ Invariants conserved(const FlexibleInvariants& I, const test::Trajectory& tr, st
     q(i) = tr("beam.q[" + std::to_string(i + 1) + "]", k);
     qd(i) = tr("beam.qd[" + std::to_string(i + 1) + "]", k);
   }
-  Vec3d r, v_w, w;
-  Mat3d T;
-  for (int i = 0; i < 3; ++i) {
-    const std::string j = "[" + std::to_string(i + 1) + "]";
-    r(i) = tr("beam.frame_a.r_0" + j, k);
-    v_w(i) = tr("beam.frame_a.v_0" + j, k);
-    w(i) = tr("beam.frame_a.w" + j, k);
-    for (int c = 0; c < 3; ++c)
-      T(i, c) =
-          tr("beam.frame_a.R.T[" + std::to_string(i + 1) + "," + std::to_string(c + 1) + "]", k);
-  }
+  const test::FrameState f = test::frame_state(tr, "beam.frame_a", k);
+  const Vec3d &r = f.r, &v_w = f.v, &w = f.w;
+  const Mat3d& T = f.T;
   const Vec3d v = T * v_w;                               // frame_a's velocity in frame_a
   const Vec3d St = I.U + I.Sbar * q, Sqd = I.Sbar * qd;  // ∫ρ·ū, ∫ρ·u̇
   Mat3d P, D;                                            // ∫ρ·ū_k·ū_l, ∫ρ·ū_k·u̇_l

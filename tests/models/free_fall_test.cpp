@@ -28,17 +28,10 @@ TEST(FreeFall, FollowsTheParabolaAndConservesAngularMomentum) {
   double e0 = 0.0, worst_r = 0.0, worst_L = 0.0, worst_e = 0.0, worst_q = 0.0;
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     const double t = tr.t[k];
-    Vec3d r, w;
-    Mat3d T;
+    const test::FrameState f = test::frame_state(tr, "body.frame_a", k);
+    const Vec3d &r = f.r, &w = f.w;
+    const Mat3d& T = f.T;
     double q2 = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      const std::string j = "[" + std::to_string(i + 1) + "]";
-      r(i) = tr("body.frame_a.r_0" + j, k);
-      w(i) = tr("body.frame_a.w" + j, k);
-      for (int c = 0; c < 3; ++c)
-        T(i, c) =
-            tr("body.frame_a.R.T[" + std::to_string(i + 1) + "," + std::to_string(c + 1) + "]", k);
-    }
     for (int i = 1; i <= 4; ++i) q2 += std::pow(tr("body.Q[" + std::to_string(i) + "]", k), 2);
     const Vec3d L = T.transpose() * (I * w);  // about the centre of mass, resolved in world
     const double e = 0.5 * w.dot(I * w);

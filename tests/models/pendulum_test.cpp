@@ -41,17 +41,9 @@ TEST(Pendulum, EnergyFromFrameOutputsIsConserved) {
   double e0 = 0.0, worst = 0.0;
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     // centre of mass from the body's frame: r = r_0 + Tᵀ·r_CM, v = v_0 + Tᵀ·(w × r_CM)
-    Vec3d r0, v0, w;
-    Mat3d T;
-    for (int i = 0; i < 3; ++i) {
-      const std::string j = "[" + std::to_string(i + 1) + "]";
-      r0(i) = tr("body.frame_a.r_0" + j, k);
-      v0(i) = tr("body.frame_a.v_0" + j, k);
-      w(i) = tr("body.frame_a.w" + j, k);
-      for (int c = 0; c < 3; ++c)
-        T(i, c) =
-            tr("body.frame_a.R.T[" + std::to_string(i + 1) + "," + std::to_string(c + 1) + "]", k);
-    }
+    const test::FrameState f = test::frame_state(tr, "body.frame_a", k);
+    const Vec3d &r0 = f.r, &v0 = f.v, &w = f.w;
+    const Mat3d& T = f.T;
     const Vec3d r = r0 + T.transpose() * r_cm, v = v0 + T.transpose() * w.cross(r_cm);
     const double e = 0.5 * v.squaredNorm() + kG * r(1);
     if (k == 0) e0 = e;
