@@ -38,7 +38,7 @@ void FlexibleData::prepare(const std::string& owner) {
   const double scale = 1.0 + inv.K.cwiseAbs().maxCoeff();
   if ((inv.K - inv.K.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale)
     fail("K must be symmetric");
-  if (!(inv.m > 0.0)) fail("mass must be positive");
+  if (!(inv.m >= 0.0)) fail("mass must not be negative");
   for (int k = 0; k < 9; ++k) Skl[k] = SparseTriples::from(inv.Skl[k]);
   mff = SparseTriples::from(inv.mff);
   K = SparseTriples::from(inv.K);

@@ -1,0 +1,48 @@
+#include "components/stiff_beam.hpp"
+
+#include <Eigen/Cholesky>
+
+#include "core/errors.hpp"
+
+namespace flexframe {
+
+std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, const BeamSpec& b,
+                                                    double alpha2) {
+  if (!(alpha2 >= 0.0))
+    throw ParameterError(owner + ".alpha2: must not be negative (" + std::to_string(alpha2) + ")");
+  FlexibleInvariants full;
+  try {
+    full = beam_invariants(b);
+  } catch (const ParameterError& e) {
+    throw ParameterError(owner + "." + e.what());
+  }
+  const int n = full.n, ni = n - 6;  // interior dofs first, frame_b's six last
+  Eigen::MatrixXd Kc = full.K.bottomRightCorner(6, 6);
+  if (ni > 0) {
+    const Eigen::MatrixXd Kii = full.K.topLeftCorner(ni, ni);
+    const Eigen::MatrixXd Kib = full.K.topRightCorner(ni, 6);
+    Kc -= Kib.transpose() * Eigen::LDLT<Eigen::MatrixXd>(Kii).solve(Kib);
+  }
+  Kc = 0.5 * (Kc + Kc.transpose());
+  auto data = std::make_shared<FlexibleData>();
+  FlexibleInvariants& inv = data->inv;
+  inv.n = 6;
+  inv.m = 0.0;  // massless
+  for (auto& r : inv.US) r = Eigen::RowVectorXd::Zero(6);
+  inv.Sbar = Eigen::MatrixXd::Zero(3, 6);
+  for (auto& s : inv.Skl) s = Eigen::MatrixXd::Zero(6, 6);
+  inv.mff = Eigen::MatrixXd::Zero(6, 6);
+  inv.K = Kc;
+  data->C = alpha2 * Kc;
+  data->p0_b = Vec3d(b.L, 0.0, 0.0);
+  data->u_b = {0, 1, 2};
+  data->theta_b = {3, 4, 5};
+  data->prepare(owner);
+  return data;
+}
+
+StiffBeam::StiffBeam(const std::string& name, const Params& p)
+    : FlexibleBody(name,
+                   FlexibleBody::Params{stiff_beam_data(name, p.beam, p.alpha2), {}, {}, {}}) {}
+
+}  // namespace flexframe
