@@ -28,6 +28,8 @@ void FlexibleData::prepare(const std::string& owner) {
   if (inv.K.rows() != n || inv.K.cols() != n || inv.mff.rows() != n || inv.mff.cols() != n)
     fail("K and m_ff must be N x N");
   if (C.size() == 0) C = Eigen::MatrixXd::Zero(n, n);
+  if (inv.Gr.size() == 0) inv.Gr = Eigen::MatrixXd::Zero(3, n);
+  if (inv.Gr.rows() != 3 || inv.Gr.cols() != n) fail("Gr must be 3 x N");
   if (C.rows() != n || C.cols() != n) fail("C must be N x N");
   for (int k = 0; k < 9; ++k)
     if (inv.US[k].size() != n || inv.Skl[k].rows() != n || inv.Skl[k].cols() != n)

@@ -202,8 +202,16 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   const Vec3<S> t_b_a = T_rel.transpose() * x.t(frame_b);
   const Vec3<S> inertia_force =
       I.m * alpha + zz.cross(St) + om.cross(om.cross(St)) + 2.0 * om.cross(Sqd) + Sqdd;
+  // rotary inertia outside the point field: d/dt(Jr·ω + Gr·q̇) + ω × (Jr·ω + Gr·q̇)
+  Vec3<S> Gqd, Gqdd;
+  for (int k = 0; k < 3; ++k) {
+    Gqd(k) = dot(I.Gr.row(k), qd);
+    Gqdd(k) = dot(I.Gr.row(k), qdd);
+  }
+  const Vec3<S> h_r = I.Jr * om + Gqd;
   const Vec3<S> inertia_torque = St.cross(alpha) + J * zz + om.cross(Vec3<S>(J * om)) +
-                                 2.0 * (om * Dm.trace() - Dm.transpose() * om) + eps_E;
+                                 2.0 * (om * Dm.trace() - Dm.transpose() * om) + eps_E + I.Jr * zz +
+                                 Gqdd + om.cross(h_r);
   r.set(f_, Vec3<S>(x.f(frame_a) + f_b_a - inertia_force));
   r.set(t_, Vec3<S>(x.t(frame_a) + t_b_a + p_b.cross(f_b_a) - inertia_torque));
 
@@ -211,7 +219,8 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   const Mat3<S> Mz = skew<S>(zz) + skew<S>(om) * skew<S>(om);  // z × ū + ω × (ω × ū) = M·ū
   const Mat3<S> Om = skew<S>(om);
   for (int i = 0; i < n; ++i) {
-    S e = I.Sbar(0, i) * alpha(0) + I.Sbar(1, i) * alpha(1) + I.Sbar(2, i) * alpha(2);
+    S e = I.Sbar(0, i) * alpha(0) + I.Sbar(1, i) * alpha(1) + I.Sbar(2, i) * alpha(2) +
+          I.Gr(0, i) * zz(0) + I.Gr(1, i) * zz(1) + I.Gr(2, i) * zz(2);  // + Grᵀ·ż
     for (int l = 0; l < 3; ++l)
       for (int m = 0; m < 3; ++m) {
         // ∫ρ·S_lᵀ·ū_m = ŪS_mlᵀ + S_lm·q

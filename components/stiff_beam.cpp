@@ -32,6 +32,7 @@ std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, co
   inv.Sbar = Eigen::MatrixXd::Zero(3, 6);
   for (auto& s : inv.Skl) s = Eigen::MatrixXd::Zero(6, 6);
   inv.mff = Eigen::MatrixXd::Zero(6, 6);
+  inv.Gr = Eigen::MatrixXd::Zero(3, 6);
   inv.K = Kc;
   data->C = alpha2 * Kc;
   data->p0_b = Vec3d(b.L, 0.0, 0.0);

@@ -41,12 +41,13 @@ FlexibleInvariants zero(int n) {
   for (auto& s : inv.Skl) s = Eigen::MatrixXd::Zero(n, n);
   inv.mff = Eigen::MatrixXd::Zero(n, n);
   inv.K = Eigen::MatrixXd::Zero(n, n);
+  inv.Gr = Eigen::MatrixXd::Zero(3, n);
   return inv;
 }
 
 }  // namespace
 
-Eigen::Matrix<double, 3, 12> beam_shape(double xi, double y, double z, double l) {
+Eigen::Matrix<double, 3, 12> beam_shape(double xi, double l) {
   const double x2 = xi * xi, x3 = x2 * xi;
   const double h1 = 1 - 3 * x2 + 2 * x3, h2 = 3 * x2 - 2 * x3;    // Hermite, displacement
   const double g1 = (xi - 2 * x2 + x3) * l, g2 = (-x2 + x3) * l;  // Hermite, slope
@@ -61,11 +62,7 @@ Eigen::Matrix<double, 3, 12> beam_shape(double xi, double y, double z, double l)
   S(2, 4) = -g1;
   S(2, 8) = h2;
   S(2, 10) = -g2;
-  S(1, 3) = -(1 - xi) * z;  // torsion, linear: the section turns by θx about x
-  S(2, 3) = (1 - xi) * y;
-  S(1, 9) = -xi * z;
-  S(2, 9) = xi * y;
-  return S;
+  return S;  // torsion moves no point of the axis: its inertia is in Jr, Gr, Mr
 }
 
 Eigen::Matrix<double, 12, 12> beam_element_stiffness(const BeamSpec& b, double l) {
@@ -97,44 +94,44 @@ Eigen::Matrix<double, 12, 12> beam_element_stiffness(const BeamSpec& b, double l
   return K;
 }
 
-FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j, bool thin) {
+FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j) {
   check(b);
   const double l = b.L / b.nelm;
   FlexibleInvariants inv = zero(12);
-  // section rule: (±a, 0), (0, ±c) with weights A/4 reproduce ∫dA, ∫y² = I_z, ∫z² = I_y exactly
-  const double a = std::sqrt(2.0 * b.section.I_z / b.section.A);
-  const double c = std::sqrt(2.0 * b.section.I_y / b.section.A);
-  const double ys[4] = {a, -a, 0, 0}, zs[4] = {0, 0, c, -c};
-  const int n_section = thin ? 1 : 4;
   for (int g = 0; g < 5; ++g) {
     const double xi = kGaussX[g];
-    for (int s = 0; s < n_section; ++s) {
-      const double y = thin ? 0.0 : ys[s], z = thin ? 0.0 : zs[s];
-      const double dm = b.rho * l * kGaussW[g] * b.section.A / n_section;
-      const Eigen::Matrix<double, 3, 12> S = beam_shape(xi, y, z, l);
-      const Vec3d u0((j - 1 + xi) * l, y, z);
-      inv.m += dm;
-      inv.U += dm * u0;
-      inv.Ukl += dm * u0 * u0.transpose();
-      inv.Sbar += dm * S;
-      for (int k = 0; k < 3; ++k)
-        for (int m = 0; m < 3; ++m) {
-          inv.US[3 * k + m] += dm * u0(k) * S.row(m);
-          inv.Skl[3 * k + m] += dm * S.row(k).transpose() * S.row(m);
-        }
-    }
+    const double dm = b.rho * b.section.A * l * kGaussW[g];
+    const Eigen::Matrix<double, 3, 12> S = beam_shape(xi, l);
+    const Vec3d u0((j - 1 + xi) * l, 0.0, 0.0);
+    inv.m += dm;
+    inv.U += dm * u0;
+    inv.Ukl += dm * u0 * u0.transpose();
+    inv.Sbar += dm * S;
+    for (int k = 0; k < 3; ++k)
+      for (int m = 0; m < 3; ++m) {
+        inv.US[3 * k + m] += dm * u0(k) * S.row(m);
+        inv.Skl[3 * k + m] += dm * S.row(k).transpose() * S.row(m);
+      }
   }
+  // polar inertia J_x per length on ω_x + θ̇x(ξ), θx linear between the nodes (dofs 3 and 9)
+  const double Jx = b.rho * (b.section.I_y + b.section.I_z);
+  inv.Jr(0, 0) = Jx * l;
+  inv.Gr(0, 3) = inv.Gr(0, 9) = Jx * l / 2.0;
   inv.mff = inv.Skl[0] + inv.Skl[4] + inv.Skl[8];
+  inv.mff(3, 3) += Jx * l / 3.0;
+  inv.mff(9, 9) += Jx * l / 3.0;
+  inv.mff(3, 9) += Jx * l / 6.0;
+  inv.mff(9, 3) += Jx * l / 6.0;
   inv.K = beam_element_stiffness(b, l);
   return inv;
 }
 
-FlexibleInvariants beam_invariants(const BeamSpec& b, bool thin) {
+FlexibleInvariants beam_invariants(const BeamSpec& b) {
   check(b);
   const int n_all = 6 * (b.nelm + 1), n = 6 * b.nelm;
   FlexibleInvariants all = zero(n_all);
   for (int j = 1; j <= b.nelm; ++j) {
-    const FlexibleInvariants e = beam_element_invariants(b, j, thin);
+    const FlexibleInvariants e = beam_element_invariants(b, j);
     const int o = 6 * (j - 1);  // element dofs are global dofs o .. o + 11
     all.m += e.m;
     all.U += e.U;
@@ -145,6 +142,9 @@ FlexibleInvariants beam_invariants(const BeamSpec& b, bool thin) {
       all.Skl[k].block(o, o, 12, 12) += e.Skl[k];
     }
     all.K.block(o, o, 12, 12) += e.K;
+    all.mff.block(o, o, 12, 12) += e.mff;
+    all.Jr += e.Jr;
+    all.Gr.middleCols(o, 12) += e.Gr;
   }
   // tangent frame at frame_a: node 1 is clamped to the reference frame, its dofs removed
   FlexibleInvariants inv = zero(n);
@@ -156,8 +156,10 @@ FlexibleInvariants beam_invariants(const BeamSpec& b, bool thin) {
     inv.US[k] = all.US[k].tail(n);
     inv.Skl[k] = all.Skl[k].bottomRightCorner(n, n);
   }
-  inv.mff = inv.Skl[0] + inv.Skl[4] + inv.Skl[8];
+  inv.mff = all.mff.bottomRightCorner(n, n);
   inv.K = all.K.bottomRightCorner(n, n);
+  inv.Jr = all.Jr;
+  inv.Gr = all.Gr.rightCols(n);
   return inv;
 }
 

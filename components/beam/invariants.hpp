@@ -27,6 +27,10 @@ struct FlexibleInvariants {
   Eigen::MatrixXd Sbar;                  ///< ∫ρ·S (3 × N)
   std::array<Eigen::MatrixXd, 9> Skl;    ///< Skl[3k + l] = ∫ρ·S_kᵀ·S_l (N × N)
   Eigen::MatrixXd mff, K;                ///< mass and stiffness of the deformation (N × N)
+  /// Rotary inertia that the point field ū0 + S·q does not carry (a beam's polar inertia J_x):
+  /// T_extra = ½·ωᵀ·Jr·ω + ωᵀ·Gr·q̇ + ½·q̇ᵀ·Mr·q̇, ω in the reference frame; Mr is part of mff.
+  Mat3d Jr = Mat3d::Zero();
+  Eigen::MatrixXd Gr;  ///< 3 × N
 };
 
 /// Geometry and material of a straight prismatic beam along the x axis of frame_a.
@@ -39,24 +43,24 @@ struct BeamSpec {
   CrossSection section = CrossSection::rectangle(0.05, 0.05);
 };
 
-/// Shape functions of the 12-dof Euler–Bernoulli element (thesis (41)) at ξ ∈ [0, 1], for a
-/// material point at (y, z) in the section: rows u_x, u_y, u_z; columns the node dofs
-/// (u, v, w, θx, θy, θz) of node 1, then node 2. The torsion columns carry the section position
-/// (u_y = −θx·z, u_z = θx·y), so the section's polar inertia J_x = ρ·(I_y + I_z) enters every
-/// invariant; the rotary inertia of bending is neglected (Euler–Bernoulli).
-Eigen::Matrix<double, 3, 12> beam_shape(double xi, double y, double z, double l);
+/// Shape functions of the 12-dof Euler–Bernoulli element (thesis (41), thin: η = ζ = 0) at
+/// ξ ∈ [0, 1]: rows u_x, u_y, u_z of the beam axis; columns the node dofs (u, v, w, θx, θy, θz)
+/// of node 1, then node 2. The section's rotary inertia is kept only about the axis, as the
+/// polar inertia J_x = ρ·(I_y + I_z) per length acting on ω_x + θ̇x (the Jr, Gr, Mr terms):
+/// so the mass matrix is (52) and a rigid rotation of frame_a and the same rotation made of
+/// deformation carry the same kinetic energy.
+Eigen::Matrix<double, 3, 12> beam_shape(double xi, double l);
 
 /// Element stiffness (thesis (51)) of an element of length l.
 Eigen::Matrix<double, 12, 12> beam_element_stiffness(const BeamSpec& b, double l);
 
-/// Invariants of element j (1-based) with its 12 dofs, by Gauss quadrature (5 points along the
-/// element, a 4-point section rule exact for the second moments). With `thin`, the section is
-/// collapsed to its axis, as in the thesis's appendix B.
-FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j, bool thin = false);
+/// Invariants of element j (1-based) with its 12 dofs, by 5-point Gauss quadrature along the
+/// element (the integrands are polynomials of degree <= 7).
+FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j);
 
 /// Invariants of the whole beam with the tangent reference frame at frame_a: node 1's six dofs
 /// are removed, so N = 6·nelm; frame_b's dofs are the last six (u, v, w, θx, θy, θz).
 /// @throws ParameterError for non-positive dimensions or material constants.
-FlexibleInvariants beam_invariants(const BeamSpec& b, bool thin = false);
+FlexibleInvariants beam_invariants(const BeamSpec& b);
 
 }  // namespace flexframe

@@ -7,6 +7,7 @@
 #include "components/dyn_beam.hpp"
 #include "components/fixed.hpp"
 #include "components/forces.hpp"
+#include "core/errors.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {
@@ -24,7 +25,7 @@ TEST(BeamInvariants, ElementIntegralsMatchAppendixB) {
   const BeamSpec b = thesis_beam();
   const double L = b.L, A = b.section.A, rho = b.rho, n = b.nelm;
   for (int j = 1; j <= b.nelm; ++j) {
-    const FlexibleInvariants e = beam_element_invariants(b, j, /*thin=*/true);
+    const FlexibleInvariants e = beam_element_invariants(b, j);
     const double tol = 1e-12 * rho * A * L * L;
     // (55) S̄_j
     EXPECT_NEAR(e.Sbar(0, 0), rho * 0.5 * L * A / n, tol);
@@ -45,7 +46,7 @@ TEST(BeamInvariants, ElementIntegralsMatchAppendixB) {
     // (59): ŪS_kl = 0 for k = 2, 3 in the thin beam
     for (int k = 3; k < 9; ++k) EXPECT_NEAR(e.US[k].cwiseAbs().maxCoeff(), 0.0, tol);
   }
-  const FlexibleInvariants whole = beam_invariants(b, /*thin=*/true);
+  const FlexibleInvariants whole = beam_invariants(b);
   EXPECT_NEAR(whole.U(0), 0.5 * rho * L * L * A, 1e-12);         // (53)
   EXPECT_NEAR(whole.Ukl(0, 0), rho * L * L * L * A / 3, 1e-12);  // (54)
   EXPECT_NEAR(whole.Ukl(1, 1), 0.0, 1e-15);
@@ -69,9 +70,13 @@ TEST(BeamInvariants, MassMatrixIsAppendixAWithTheTorsionalInertia) {
   M *= m / 420.0;
   const FlexibleInvariants e = beam_element_invariants(b, 2);
   EXPECT_LT((e.mff - M).cwiseAbs().maxCoeff(), 1e-12 * M.cwiseAbs().maxCoeff());
-  // and the rigid inertia about the axis is the section's polar inertia J_x·L
+  // and the rigid inertia about the axis is the section's polar inertia J_x·L, coupled to the
+  // torsion dofs as ∫J_x·N_θ (half an element's J_x·l at each interior node)
   const FlexibleInvariants whole = beam_invariants(b);
-  EXPECT_NEAR(whole.Ukl(1, 1) + whole.Ukl(2, 2), Jx * b.L, 1e-15);
+  EXPECT_NEAR(whole.Jr(0, 0), Jx * b.L, 1e-15);
+  EXPECT_NEAR(whole.Gr(0, 3), Jx * l, 1e-15);                // node 2: two half elements
+  EXPECT_NEAR(whole.Gr(0, whole.n - 3), Jx * l / 2, 1e-15);  // tip node: one half element
+  EXPECT_NEAR(whole.Ukl(1, 1), 0.0, 1e-15);
 }
 
 /// Lowest generalised eigenvalues of (K, m_ff), as frequencies [rad/s].
@@ -114,13 +119,15 @@ TEST(BeamModes, ClampedFrequenciesConvergeToTheContinuum) {
   }
 }
 
-/// Static tip deflection of the clamped beam under one world-fixed tip load.
-Vec3d tip_statics(const Vec3d& force, const Vec3d& torque, Vec3d& rotation) {
+/// Tip deflection of the clamped beam under one world-fixed tip load: by the static solve, or
+/// (dynamic) at t = 1 s of the damped motion started at rest.
+Vec3d tip_statics(const Vec3d& force, const Vec3d& torque, Vec3d& rotation, bool dynamic = false) {
   Model m;
   m.add<World>("world", World::Params{Vec3d::Zero()});
   auto& clamp = m.add<Fixed>("clamp");
   DynBeam::Params bp;
   bp.beam = thesis_beam();
+  bp.damping = RayleighDamping::from_ratio(0.11771, 41.13, 712.8);  // the thesis models' setting
   auto& beam = m.add<DynBeam>("beam", bp);
   auto lf = [](const Vec3d& v) {
     return LoadFunctions{TimeFunction::constant(v(0)), TimeFunction::constant(v(1)),
@@ -132,23 +139,34 @@ Vec3d tip_statics(const Vec3d& force, const Vec3d& torque, Vec3d& rotation) {
   m.connect(beam.frame_b, f.frame_b);
   m.connect(beam.frame_b, t.frame_b);
   Dae dae = assemble(m);
-  const StaticResult s = solve_static(dae);
+  std::vector<double> y;
+  if (dynamic) {
+    SolverOptions o;
+    o.t_end = 1.0;
+    o.dt_out = 0.5;
+    o.rtol = 1e-8;
+    o.atol = 1e-12;
+    y = test::simulate_into_memory(dae, o).y.back();
+  } else {
+    y = solve_static(dae).y;
+  }
   Vec3d u;
   for (int i = 0; i < 3; ++i) {
-    u(i) = s.y[dae.find("beam.u_b[" + std::to_string(i + 1) + "]")];
-    rotation(i) = s.y[dae.find("beam.theta_b[" + std::to_string(i + 1) + "]")];
+    u(i) = y[dae.find("beam.u_b[" + std::to_string(i + 1) + "]")];
+    rotation(i) = y[dae.find("beam.theta_b[" + std::to_string(i + 1) + "]")];
   }
   return u;
 }
 
-TEST(BeamStatics, TipLoadsGiveTheCantileverClosedForms) {
+struct TipCase {
+  Vec3d force, torque, u, theta;
+};
+
+std::vector<TipCase> tip_cases() {
   const BeamSpec b = thesis_beam();
   const double L = b.L, EA = b.E * b.section.A, EIy = b.E * b.section.I_y,
                EIz = b.E * b.section.I_z, GK = b.G * b.section.K_v, P = 1000.0;
-  struct Case {
-    Vec3d force, torque, u, theta;
-  };
-  const Case cases[] = {
+  return {
       {Vec3d(P, 0, 0), Vec3d::Zero(), Vec3d(P * L / EA, 0, 0), Vec3d::Zero()},
       {Vec3d(0, P, 0), Vec3d::Zero(), Vec3d(0, P * L * L * L / (3 * EIz), 0),
        Vec3d(0, 0, P * L * L / (2 * EIz))},
@@ -159,7 +177,10 @@ TEST(BeamStatics, TipLoadsGiveTheCantileverClosedForms) {
        Vec3d(0, P * L / EIy, 0)},
       {Vec3d::Zero(), Vec3d(0, 0, P), Vec3d(0, P * L * L / (2 * EIz), 0), Vec3d(0, 0, P * L / EIz)},
   };
-  for (const Case& c : cases) {
+}
+
+TEST(BeamStatics, TipLoadsGiveTheCantileverClosedForms) {
+  for (const TipCase& c : tip_cases()) {
     Vec3d theta;
     const Vec3d u = tip_statics(c.force, c.torque, theta);
     // Hermite elements are nodally exact for tip loads: agreement to rounding (1e-9 relative)
@@ -168,6 +189,44 @@ TEST(BeamStatics, TipLoadsGiveTheCantileverClosedForms) {
         << c.force.transpose() << " | " << c.torque.transpose();
     EXPECT_LT((theta - c.theta).cwiseAbs().maxCoeff(), 1e-9 * scale);
   }
+}
+
+TEST(BeamStatics, DampedMotionSettlesOnTheClosedFormsByOneSecond) {
+  for (const TipCase& c : tip_cases()) {
+    Vec3d theta;
+    const Vec3d u = tip_statics(c.force, c.torque, theta, /*dynamic=*/true);
+    // ζ ≈ 0.12 on the first mode: the transient has decayed to ~1e-13 by t = 1 s; the solver's
+    // tolerance (rtol 1e-8) sets the agreement
+    const double scale = std::max(c.u.cwiseAbs().maxCoeff(), c.theta.cwiseAbs().maxCoeff());
+    EXPECT_LT((u - c.u).cwiseAbs().maxCoeff(), 1e-5 * scale)
+        << c.force.transpose() << " | " << c.torque.transpose();
+    EXPECT_LT((theta - c.theta).cwiseAbs().maxCoeff(), 1e-5 * scale);
+  }
+}
+
+TEST(CrossSections, TableTwoAndThree) {
+  const double pi = 3.14159265358979323846;
+  const CrossSection c = CrossSection::circle(0.1);
+  EXPECT_NEAR(c.A, pi * 0.01 / 4, 1e-15);
+  EXPECT_NEAR(c.K_v, 2 * c.I_y, 1e-18);                       // polar = I_y + I_z for a circle
+  const CrossSection r = CrossSection::rectangle(0.1, 0.05);  // a/b = 2: F = 0.686
+  EXPECT_NEAR(r.K_v, 0.1 * std::pow(0.05, 3) / 3 * 0.686, 1e-15);
+  EXPECT_NEAR(r.I_z, 0.05 * std::pow(0.1, 3) / 12, 1e-18);
+  EXPECT_NEAR(st_venant_factor(1.75), 0.5 * (0.587 + 0.686), 1e-12);  // interpolated
+  EXPECT_NEAR(st_venant_factor(1e9), 1.0, 1e-6);
+  const CrossSection t = CrossSection::tube(0.1, 0.01);  // d_i = d_o − t (thesis (49))
+  EXPECT_NEAR(t.A, pi * (0.01 - 0.0081) / 4, 1e-15);
+  EXPECT_THROW(CrossSection::tube(0.1, 0.2), ParameterError);
+  EXPECT_THROW(CrossSection::rectangle(-1, 0.1), ParameterError);
+}
+
+TEST(RayleighDamping, RatioHoldsAtBothFrequencies) {
+  const RayleighDamping d = RayleighDamping::from_ratio(0.05, 10.0, 200.0);
+  for (double f : {10.0, 200.0}) {
+    const double w = 2 * 3.14159265358979323846 * f;
+    EXPECT_NEAR(d.alpha1 / (2 * w) + d.alpha2 * w / 2, 0.05, 1e-15);  // thesis (50)
+  }
+  EXPECT_THROW(RayleighDamping::from_ratio(0.05, 200.0, 10.0), ParameterError);
 }
 
 TEST(BeamDynamics, ForceXZTorqueXZSettlesOnTheLinearStaticSolution) {

@@ -38,11 +38,13 @@ Invariants conserved(const FlexibleInvariants& I, const test::Trajectory& tr, st
   const Mat3d J = Mat3d::Identity() * P.trace() - P;
   const Vec3d uxud(D(1, 2) - D(2, 1), D(2, 0) - D(0, 2), D(0, 1) - D(1, 0));  // ∫ρ·ū × u̇
   // point velocity in frame_a: v + ω × ū + u̇
+  // (mff holds the torsional part of ½·q̇ᵀ·Mr·q̇; Jr, Gr the rest of the polar inertia)
   const double kinetic = 0.5 * I.m * v.squaredNorm() + v.dot(w.cross(St) + Sqd) +
-                         0.5 * w.dot(J * w) + w.dot(uxud) + 0.5 * qd.dot(I.mff * qd);
+                         0.5 * w.dot(J * w) + w.dot(uxud) + 0.5 * qd.dot(I.mff * qd) +
+                         0.5 * w.dot(I.Jr * w) + w.dot(I.Gr * qd);
   const double strain = 0.5 * q.dot(I.K * q);
   const Vec3d p_a = I.m * v + w.cross(St) + Sqd;
-  const Vec3d h_a = St.cross(v) + J * w + uxud;  // about frame_a's origin, in frame_a
+  const Vec3d h_a = St.cross(v) + J * w + uxud + I.Jr * w + I.Gr * qd;  // about frame_a, in a
   return {kinetic + strain, T.transpose() * p_a,
           r.cross(T.transpose() * p_a) + T.transpose() * h_a};
 }

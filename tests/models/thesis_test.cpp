@@ -66,6 +66,34 @@ TEST(FlippedBeam, LoadedPointMovesLikeTheForwardOneUpToSecondOrderGeometry) {
   EXPECT_NEAR(d4 / d5, 10.0, 0.5);
 }
 
+/// Largest difference of the free end's motion relative to the driven end, forward against
+/// flipped, over the first 0.05 s, relative to its amplitude. Undamped: Rayleigh damping
+/// C = α1·m_ff + α2·K acts on the deformation rates relative to frame_a, which is the driven end
+/// in one model and the free end in the other, so with α1 > 0 the two are different systems.
+double translation_flip_mismatch(double scale) {
+  auto f = test::assemble_named("TranslationY", {{"scale", scale}, {"zeta", 0.0}});
+  auto g = test::assemble_named("TranslationYFlipped", {{"scale", scale}, {"zeta", 0.0}});
+  SolverOptions o = test::tight(0.05, 1e-3);
+  o.atol = 1e-14;
+  const auto tf = test::simulate_into_memory(f.dae, o), tg = test::simulate_into_memory(g.dae, o);
+  double worst = 0, amplitude = 0;
+  for (std::size_t k = 0; k < tf.t.size(); ++k) {
+    const double a = tf("beam.frame_b.r_0[2]", k) - tf("beam.frame_a.r_0[2]", k);
+    const double b = tg("beam.frame_a.r_0[2]", k) - tg("beam.frame_b.r_0[2]", k);
+    worst = std::max(worst, std::abs(a - b));
+    amplitude = std::max(amplitude, std::abs(a));
+  }
+  return worst / amplitude;
+}
+
+TEST(FlippedBeam, TranslationDrivenAtFrameBMovesLikeTheForwardOne) {
+  // a transverse base motion has no first-order coupling into the axis, so the second-order
+  // difference sits below the integration error (about 1e-8 at rtol 1e-10): a first-order
+  // inconsistency (a rotary inertia counted for rigid but not for elastic rotation gave 2e-3)
+  // shows far above it
+  for (double scale : {1e-3, 1e-5}) EXPECT_LT(translation_flip_mismatch(scale), 1e-6) << scale;
+}
+
 double chain_mismatch(double scale) {
   auto chain = test::assemble_named("BeamChain", {{"k", 3.0}, {"nelm", 5.0}, {"scale", scale}});
   auto single = test::assemble_named("Beam15", {{"scale", scale}});
