@@ -229,8 +229,11 @@ std::vector<ModelSpec> thesis_specs() {
 
   {
     auto params = beam_params();
-    for (auto& q : params)
+    for (auto& q : params) {
       if (q.name == "zeta") q.value = 0.0;  // undamped: energy must be conserved
+      // every stiff mode is undamped and must be followed: two elements keep a 1 s run short
+      if (q.name == "nelm") q.value = 2.0;
+    }
     params.push_back({"spin", 2.0, "rad/s", "initial angular velocity about frame_a's y axis"});
     params.push_back({"bend", 1e-3, "m", "initial tip deflection along y (a quadratic shape)"});
     SolverOptions o = thesis_defaults(1.0);

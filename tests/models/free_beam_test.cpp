@@ -50,7 +50,7 @@ Invariants conserved(const FlexibleInvariants& I, const test::Trajectory& tr, st
 }
 
 TEST(FreeBeam, ConservesEnergyMomentumAndAngularMomentum) {
-  auto a = test::assemble_named("FreeBeam", {{"nelm", 2.0}});
+  auto a = test::assemble_named("FreeBeam");  // nelm 2 by default
   EXPECT_EQ(a.dae.structure().roots, std::vector<std::string>{"beam"});
   const auto& beam = dynamic_cast<const FlexibleBody&>(*a.model->find("beam"));
   // 1 s at rtol 1e-10; two elements keep the run short (every stiff mode is undamped and must

@@ -120,14 +120,22 @@ TEST(BeamChain, AHundredBeamsAssembleAndRun) {
   EXPECT_NO_THROW(test::simulate_into_memory(a.dae, o));
 }
 
-TEST(TwoBeamsAndBody, RunsWhereDymolaCrashed) {
+TEST(TwoBeamsAndBody, RunsWhereDymolaCrashedAndSettlesOnItsStaticEquilibrium) {
   auto a = test::assemble_named("TwoBeamsAndBody");
-  SolverOptions o = find_model("TwoBeamsAndBody").defaults;
-  o.t_end = 0.05;
+  const SolverOptions o = find_model("TwoBeamsAndBody").defaults;  // 1 s
   const auto tr = test::simulate_into_memory(a.dae, o);
-  // bounded: the tip stays within a few static deflections of the unloaded position
-  for (std::size_t k = 0; k < tr.t.size(); ++k)
-    EXPECT_LT(std::abs(tr("beam2.frame_b.r_0[2]", k)), 0.1) << tr.t[k];
+  const std::vector<double> rest = solve_static(a.dae).y;
+  const Vec3d tip_rest = position(a, rest, "beam2.frame_b");
+  const Vec3d tip_start(1.1, 0.0, 0.0);  // 0.5 m beam, 0.1 m body, 0.5 m beam
+  const double deflection = (tip_rest - tip_start).norm();
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    const Vec3d tip = position(a, tr.y[k], "beam2.frame_b");
+    // bounded: a damped step response overshoots its static deflection by less than 100 %
+    EXPECT_LT((tip - tip_start).norm(), 2.0 * deflection) << tr.t[k];
+  }
+  // and after 1 s it is close to where the static solve says: the 2 kg body lowers the first
+  // mode, whose Rayleigh damping the calibration did not aim at (measured 3e-3 of the deflection)
+  EXPECT_LT((position(a, tr.y.back(), "beam2.frame_b") - tip_rest).norm(), 1e-2 * deflection);
 }
 
 }  // namespace
