@@ -9,7 +9,7 @@ namespace flexframe {
 
 namespace {
 
-// 5-point Gauss–Legendre on [0, 1]: exact for polynomials of degree 9 (the invariants need 7).
+// 5-point Gauss–Legendre on [0, 1]: exact for polynomials of degree 9 (the invariants need 6).
 constexpr double kGaussX[5] = {0.046910077030668, 0.230765344947158, 0.5, 0.769234655052842,
                                0.953089922969332};
 constexpr double kGaussW[5] = {0.118463442528095, 0.239314335249683, 0.284444444444444,

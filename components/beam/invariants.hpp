@@ -55,7 +55,7 @@ Eigen::Matrix<double, 3, 12> beam_shape(double xi, double l);
 Eigen::Matrix<double, 12, 12> beam_element_stiffness(const BeamSpec& b, double l);
 
 /// Invariants of element j (1-based) with its 12 dofs, by 5-point Gauss quadrature along the
-/// element (the integrands are polynomials of degree <= 7).
+/// element (the integrands are polynomials of degree <= 6).
 FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j);
 
 /// Invariants of the whole beam with the tangent reference frame at frame_a: node 1's six dofs
