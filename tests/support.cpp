@@ -32,8 +32,7 @@ FrameState frame_state(const Trajectory& tr, const std::string& frame, std::size
   return s;
 }
 
-Assembled assemble_named(const std::string& name,
-                         const std::vector<std::pair<std::string, double>>& sets) {
+Assembled assemble_named(const std::string& name, const Params& sets) {
   const ModelSpec& spec = find_model(name);
   auto model = build_model(spec, resolve_params(spec, sets));
   Dae dae = assemble(*model, spec.name);

@@ -58,8 +58,10 @@ struct Assembled {
   Dae dae;
 };
 
-Assembled assemble_named(const std::string& name,
-                         const std::vector<std::pair<std::string, double>>& sets = {});
+/// Parameter settings {name, value} of a registered model.
+using Params = std::vector<std::pair<std::string, double>>;
+
+Assembled assemble_named(const std::string& name, const Params& sets = {});
 Trajectory simulate_into_memory(const Dae& dae, const SolverOptions& o);
 
 /// Times where `x` crosses zero going downwards, located on the cubic Hermite interpolant

@@ -46,14 +46,21 @@ TEST(ThesisStructure, ForwardReversedAndFlippedAreIndexOneWithTheSameCounts) {
   EXPECT_EQ(f.dae.structure().index, 1);
 }
 
+/// Relative difference of the static world displacement of the tip (at x = 1 m) of two models.
+double static_tip_mismatch(const std::string& model_a, const test::Params& params_a,
+                           const std::string& frame_a, const std::string& model_b,
+                           const test::Params& params_b, const std::string& frame_b) {
+  auto a = test::assemble_named(model_a, params_a), b = test::assemble_named(model_b, params_b);
+  const Vec3d tip(1.0, 0.0, 0.0);
+  const Vec3d u_a = position(a, solve_static(a.dae).y, frame_a) - tip;
+  const Vec3d u_b = position(b, solve_static(b.dae).y, frame_b) - tip;
+  return (u_a - u_b).norm() / u_a.norm();
+}
+
 /// Static world displacement of the loaded point for the forward and the flipped cantilever.
 double flipped_mismatch(double scale) {
-  auto fwd = test::assemble_named("ForceXZTorqueXZ", {{"scale", scale}});
-  auto flip = test::assemble_named("ForceXZTorqueXZFlipped", {{"scale", scale}});
-  const Vec3d tip(1.0, 0.0, 0.0);
-  const Vec3d u_fwd = position(fwd, solve_static(fwd.dae).y, "beam.frame_b") - tip;
-  const Vec3d u_flip = position(flip, solve_static(flip.dae).y, "beam.frame_a") - tip;
-  return (u_fwd - u_flip).norm() / u_fwd.norm();
+  return static_tip_mismatch("ForceXZTorqueXZ", {{"scale", scale}}, "beam.frame_b",
+                             "ForceXZTorqueXZFlipped", {{"scale", scale}}, "beam.frame_a");
 }
 
 TEST(FlippedBeam, LoadedPointMovesLikeTheForwardOneUpToSecondOrderGeometry) {
@@ -95,12 +102,8 @@ TEST(FlippedBeam, TranslationDrivenAtFrameBMovesLikeTheForwardOne) {
 }
 
 double chain_mismatch(double scale) {
-  auto chain = test::assemble_named("BeamChain", {{"k", 3.0}, {"nelm", 5.0}, {"scale", scale}});
-  auto single = test::assemble_named("Beam15", {{"scale", scale}});
-  const Vec3d tip(1.0, 0.0, 0.0);
-  const Vec3d u_chain = position(chain, solve_static(chain.dae).y, "beam3.frame_b") - tip;
-  const Vec3d u_single = position(single, solve_static(single.dae).y, "beam.frame_b") - tip;
-  return (u_chain - u_single).norm() / u_single.norm();
+  return static_tip_mismatch("Beam15", {{"scale", scale}}, "beam.frame_b", "BeamChain",
+                             {{"k", 3.0}, {"nelm", 5.0}, {"scale", scale}}, "beam3.frame_b");
 }
 
 TEST(BeamChain, ThreeByFiveEqualsFifteenElementsUpToSecondOrderGeometry) {
