@@ -10,8 +10,15 @@ endif()
 option(FLEXFRAME_WERROR "Treat warnings as errors" ON)
 option(FLEXFRAME_TESTS "Build the tests" ON)
 option(FLEXFRAME_BENCH "Build the benchmarks" ON)
+option(FLEXFRAME_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra)
+if(FLEXFRAME_SANITIZE)
+  # -O1 keeps the sanitized test suite fast enough for CI; every UBSan report is an error
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(FLEXFRAME_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -33,6 +40,7 @@ add_library(flexframe_core
   core/graph.cpp
   core/math.cpp
   core/model.cpp
+  core/text.cpp
   core/time_function.cpp
   components/beam/cross_section.cpp
   components/beam/invariants.cpp
@@ -71,6 +79,7 @@ target_link_libraries(flexframe_models PUBLIC flexframe_core)
 find_package(CLI11 REQUIRED)
 add_executable(flexframe app/main.cpp app/plot.cpp)
 target_link_libraries(flexframe PRIVATE flexframe_models CLI11::CLI11)
+target_compile_definitions(flexframe PRIVATE FLEXFRAME_VERSION="${PROJECT_VERSION}")
 add_executable(example_pendulum app/example_pendulum.cpp)
 target_link_libraries(example_pendulum PRIVATE flexframe_core)
 

@@ -1,14 +1,25 @@
-// app/main.cpp — the `flexframe` command line: list, params, run, structure, static.
+// app/main.cpp — the `flexframe` command line: list, params, run, structure, static, thesis.
+//
+// Exit codes (docs/errors.md): 0 done; 1 an internal error; 2 bad input (options, parameters,
+// model); 3 the solver failed; 4 a result could not be written; 5 out of memory; 128 + signal
+// when interrupted (130 for SIGINT, 143 for SIGTERM).
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <new>
 
 #include "app/plot.hpp"
 #include "core/assembler.hpp"
 #include "core/csv_writer.hpp"
 #include "core/errors.hpp"
+#include "core/text.hpp"
 #include "models/registry.hpp"
 #include "models/thesis_report.hpp"
 #include "solver/ida_solver.hpp"
@@ -16,6 +27,67 @@
 namespace ff = flexframe;
 
 namespace {
+
+enum Exit : int {
+  kDone = 0,
+  kInternalError = 1,
+  kInputError = 2,
+  kSolverFailure = 3,
+  kWriteFailure = 4,
+  kOutOfMemory = 5,
+};
+
+/// Set by the SIGINT/SIGTERM handler; the solver polls it and stops the run.
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_signal(int sig) {
+  g_signal = sig;
+  std::signal(sig, SIG_DFL);  // a second signal ends the process at once
+}
+
+/// What the program is doing, for the out-of-memory message.
+std::string g_stage = "starting";
+
+/// A memory limit in words: "1.5 GiB".
+std::string gib(double bytes) {
+  std::ostringstream s;
+  s << std::setprecision(3) << bytes / (1024.0 * 1024.0 * 1024.0) << " GiB";
+  return s.str();
+}
+
+std::string memory_limits() {
+  std::string s;
+  for (auto [res, name] : {std::pair{RLIMIT_AS, "address space (ulimit -v)"},
+                           std::pair{RLIMIT_DATA, "data (ulimit -d)"}}) {
+    rlimit r{};
+    if (getrlimit(res, &r) == 0 && r.rlim_cur != RLIM_INFINITY)
+      s += gib(static_cast<double>(r.rlim_cur)) + " " + name + ", ";
+  }
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  return s + gib(static_cast<double>(pages) * static_cast<double>(page)) + " physical memory";
+}
+
+/// A number option given on the command line, checked against its rule in one line:
+/// "--t-end must be a positive finite number of seconds, got nan".
+double number_option(const std::string& flag, const std::string& text, const std::string& rule,
+                     bool (*ok)(double)) {
+  double v = 0.0;
+  std::string why;
+  if (!ff::parse_number(text, v, why))
+    throw ff::ParameterError(flag + " must be " + rule + ", got '" + text + "' (" + why + ")");
+  if (!ok(v)) throw ff::ParameterError(flag + " must be " + rule + ", got " + text);
+  return v;
+}
+
+bool positive_finite(double v) {
+  return v > 0.0 && std::isfinite(v);
+}
+bool finite(double v) {
+  return std::isfinite(v);
+}
+bool whole_count(double v) {
+  return v >= 1.0 && v <= 1e15 && v == std::floor(v);
+}
 
 /// "NAME=VALUE" -> {NAME, VALUE}.
 std::vector<std::pair<std::string, double>> parse_sets(const std::vector<std::string>& sets) {
@@ -25,15 +97,10 @@ std::vector<std::pair<std::string, double>> parse_sets(const std::vector<std::st
     if (eq == std::string::npos || eq == 0)
       throw ff::ParameterError("--set '" + s + "': expected NAME=VALUE");
     const std::string value = s.substr(eq + 1);
-    std::size_t used = 0;
     double v = 0.0;
-    try {
-      v = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != value.size())
-      throw ff::ParameterError("--set '" + s + "': VALUE '" + value + "' is not a number");
+    std::string why;
+    if (!ff::parse_number(value, v, why))
+      throw ff::ParameterError("--set " + s.substr(0, eq) + ": VALUE '" + value + "' " + why);
     out.emplace_back(s.substr(0, eq), v);
   }
   return out;
@@ -47,41 +114,73 @@ struct Built {
 
 Built build(const std::string& name, const std::vector<std::string>& sets) {
   const ff::ModelSpec& spec = ff::find_model(name);
+  std::string given;
+  for (const std::string& s : sets) given += " " + s;
+  const std::string what = spec.name + (given.empty() ? "" : " (" + given.substr(1) + ")");
+  g_stage = "building " + what;
   auto model = ff::build_model(spec, ff::resolve_params(spec, parse_sets(sets)));
+  g_stage = "assembling " + what;
   ff::Dae dae = ff::assemble(*model, spec.name);
+  g_stage = "solving " + what + ", " + std::to_string(dae.size()) + " unknowns";
   return {&spec, std::move(model), std::move(dae)};
 }
 
 int list_models() {
+  std::size_t width = 0;
+  for (const ff::ModelSpec& m : ff::models()) width = std::max(width, m.name.size());
   for (const ff::ModelSpec& m : ff::models())
-    std::cout << std::left << std::setw(20) << m.name << m.description << "\n";
-  return 0;
+    std::cout << std::left << std::setw(static_cast<int>(width + 2)) << m.name << m.description
+              << "\n";
+  return kDone;
 }
 
 int show_params(const std::string& name) {
   const ff::ModelSpec& spec = ff::find_model(name);
   std::cout << spec.name << ": " << spec.description << "\n";
   if (spec.params.empty()) std::cout << "  (no parameters)\n";
+  std::size_t w_name = 4, w_value = 7, w_unit = 4, w_range = 5;
+  for (const ff::ParamSpec& p : spec.params) {
+    w_name = std::max(w_name, p.name.size());
+    w_value = std::max(w_value, ff::exact_text(p.value).size());
+    w_unit = std::max(w_unit, p.unit.size());
+    w_range = std::max(w_range, p.range.interval().size());
+  }
+  auto line = [&](const std::string& n, const std::string& v, const std::string& u,
+                  const std::string& r, const std::string& doc) {
+    std::cout << "  " << std::left << std::setw(static_cast<int>(w_name + 2)) << n
+              << std::setw(static_cast<int>(w_value + 2)) << v
+              << std::setw(static_cast<int>(w_unit + 2)) << u
+              << std::setw(static_cast<int>(w_range + 2)) << r << doc << "\n";
+  };
+  if (!spec.params.empty()) line("name", "default", "unit", "range", "meaning");
   for (const ff::ParamSpec& p : spec.params)
-    std::cout << "  " << std::left << std::setw(10) << p.name << std::setw(12)
-              << std::to_string(p.value).substr(0, 10) << std::setw(12) << p.unit << p.doc << "\n";
-  std::cout << "defaults: --t-end " << spec.defaults.t_end << " --dt-out " << spec.defaults.dt_out
-            << " --rtol " << spec.defaults.rtol << " --atol " << spec.defaults.atol << "\n";
-  return 0;
+    line(p.name, ff::exact_text(p.value), p.unit, p.range.interval(), p.doc);
+  const ff::SolverOptions& d = spec.defaults;
+  std::cout << "defaults: --t-end " << ff::exact_text(d.t_end) << " --dt-out "
+            << ff::exact_text(d.dt_out) << " --rtol " << ff::exact_text(d.rtol) << " --atol "
+            << ff::exact_text(d.atol) << "\n";
+  return kDone;
 }
 
-struct RunArgs {
-  std::string model, out;
-  std::vector<std::string> sets, vars;
-  double t_end = -1, dt_out = -1, rtol = -1, atol = -1, max_step = -1;
-  long max_steps = -1;
-};
-
-/// Glob match with '*' (any run of characters) and '?' (one character).
-bool glob(const char* p, const char* s) {
-  if (*p == '\0') return *s == '\0';
-  if (*p == '*') return glob(p + 1, s) || (*s && glob(p, s + 1));
-  return *s && (*p == '?' || *p == *s) && glob(p + 1, s + 1);
+/// Glob match with '*' (any run of characters) and '?' (one character), in O(|p|·|s|) at worst:
+/// on a mismatch only the last '*' backtracks.
+bool glob(const std::string& p, const std::string& s) {
+  std::size_t i = 0, j = 0, star = std::string::npos, resume = 0;
+  while (j < s.size()) {
+    if (i < p.size() && (p[i] == '?' || p[i] == s[j])) {
+      ++i, ++j;
+    } else if (i < p.size() && p[i] == '*') {
+      star = i++;
+      resume = j;
+    } else if (star != std::string::npos) {
+      i = star + 1;
+      j = ++resume;
+    } else {
+      return false;
+    }
+  }
+  while (i < p.size() && p[i] == '*') ++i;
+  return i == p.size();
 }
 
 /// The outputs whose names match one of `patterns` (all of them when there are none).
@@ -94,7 +193,7 @@ std::pair<std::vector<std::string>, std::vector<int>> select_outputs(
     const std::string& n = dae.output_names()[k];
     bool keep = patterns.empty();
     for (std::size_t p = 0; p < patterns.size(); ++p)
-      if (glob(patterns[p].c_str(), n.c_str())) keep = used[p] = true;
+      if (glob(patterns[p], n)) keep = used[p] = true;
     if (!keep) continue;
     names.push_back(n);
     vars.push_back(dae.output_variables()[k]);
@@ -107,17 +206,44 @@ std::pair<std::vector<std::string>, std::vector<int>> select_outputs(
   return {names, vars};
 }
 
+/// The options of `run`, as given (empty when not given): checked once, in run().
+struct RunArgs {
+  std::string model, out;
+  std::vector<std::string> sets, vars;
+  std::string t_end, dt_out, rtol, atol, max_step, max_steps, max_rows;
+};
+
+/// The defaults of `spec` with the options given on the command line.
+ff::SolverOptions solver_options(const ff::ModelSpec& spec, const RunArgs& a) {
+  ff::SolverOptions o = spec.defaults;
+  const std::string seconds = "a positive finite number of seconds";
+  if (!a.t_end.empty()) o.t_end = number_option("--t-end", a.t_end, seconds, positive_finite);
+  if (!a.dt_out.empty()) o.dt_out = number_option("--dt-out", a.dt_out, seconds, positive_finite);
+  if (!a.rtol.empty())
+    o.rtol = number_option("--rtol", a.rtol, "a number from 1e-14 to 0.1",
+                           [](double v) { return v >= 1e-14 && v <= 0.1; });
+  if (!a.atol.empty())
+    o.atol = number_option("--atol", a.atol, "a positive finite number", positive_finite);
+  if (!a.max_step.empty())
+    o.max_step = number_option("--max-step", a.max_step, seconds, positive_finite);
+  const std::string count = "a whole number from 1 to 1e15";
+  if (!a.max_steps.empty())
+    o.max_steps = static_cast<long>(number_option("--max-steps", a.max_steps, count, whole_count));
+  if (!a.max_rows.empty())
+    o.max_outputs = static_cast<long>(number_option("--max-rows", a.max_rows, count, whole_count));
+  ff::check_solver_options(o);  // the rules that join options (t_end against the output rows)
+  return o;
+}
+
 int run(const RunArgs& a) {
   Built b = build(a.model, a.sets);
-  ff::SolverOptions o = b.spec->defaults;
-  if (a.t_end >= 0) o.t_end = a.t_end;
-  if (a.dt_out >= 0) o.dt_out = a.dt_out;
-  if (a.rtol >= 0) o.rtol = a.rtol;
-  if (a.atol >= 0) o.atol = a.atol;
-  if (a.max_step >= 0) o.max_step = a.max_step;
-  if (a.max_steps > 0) o.max_steps = a.max_steps;
+  const ff::SolverOptions defaults = solver_options(*b.spec, a);
   const std::string path = a.out.empty() ? b.spec->name + ".csv" : a.out;
   auto [names, columns] = select_outputs(b.dae, a.vars);
+  ff::SolverOptions o = defaults;
+  o.stop_request = &g_signal;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   ff::CsvWriter csv(path, names, columns);
   std::cout << b.spec->name << ": " << b.dae.size() << " unknowns, "
             << b.dae.structure().states.size() << " states, t = " << o.t_start << " .. " << o.t_end
@@ -128,25 +254,33 @@ int run(const RunArgs& a) {
     stats =
         ff::simulate(b.dae, o, [&](double t, const double* y, const double*) { csv.row(t, y); });
   } catch (const ff::SolverError&) {
-    std::cerr << "kept " << csv.rows() << " rows up to the failure in " << path << "\n";
+    // the writer's destructor closes the file: it keeps every row, under a name that says so
+    if (csv.rows() > 0)
+      std::cerr << "kept " << csv.rows() << " rows up to the failure in " << csv.writing_path()
+                << (csv.writing_path() != path ? " (" + path + " is left as it was)" : "") << "\n";
     throw;
   }
+  csv.commit();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "wrote " << path << " (" << csv.rows() << " rows, " << names.size() + 1
             << " columns)\n";
   std::cout << stats.to_text() << "\n";
   std::cout << "wall time " << std::setprecision(4) << wall << " s (assembly excluded)\n";
-  return 0;
+  return kDone;
 }
 
 int structure(const std::string& name, const std::vector<std::string>& sets) {
   Built b = build(name, sets);
   std::cout << b.dae.structure().to_text();
-  return 0;
+  return kDone;
 }
 
-int solve_static(const std::string& name, const std::vector<std::string>& sets, double time) {
+int solve_static(const std::string& name, const std::vector<std::string>& sets,
+                 const std::string& time_text) {
+  const double time =
+      time_text.empty() ? 0.0
+                        : number_option("--time", time_text, "a finite number of seconds", finite);
   Built b = build(name, sets);
   ff::StaticOptions so;
   so.time = time;
@@ -158,7 +292,7 @@ int solve_static(const std::string& name, const std::vector<std::string>& sets, 
     if (b.dae.differential()[i])
       std::cout << "  " << b.dae.variable_names()[i] << " = " << std::setprecision(12) << r.y[i]
                 << "\n";
-  return 0;
+  return kDone;
 }
 
 /// Figures like the thesis's 10–19, from the CSV files of `flexframe thesis`.
@@ -213,6 +347,7 @@ void plot_thesis(const std::string& dir) {
 int main(int argc, char** argv) {
   CLI::App app{"flexframe: equation-based multibody models with flexible beams"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "flexframe " FLEXFRAME_VERSION);
 
   app.add_subcommand("list", "list the registered models");
 
@@ -223,18 +358,20 @@ int main(int argc, char** argv) {
   RunArgs ra;
   auto* run_cmd = app.add_subcommand("run", "simulate a model and write its trajectory as CSV");
   run_cmd->add_option("MODEL", ra.model, "model name")->required();
-  run_cmd->add_option("--t-end", ra.t_end, "end time [s]")->check(CLI::PositiveNumber);
-  run_cmd->add_option("--dt-out", ra.dt_out, "output interval [s]")->check(CLI::PositiveNumber);
-  run_cmd->add_option("--rtol", ra.rtol, "relative tolerance")->check(CLI::PositiveNumber);
-  run_cmd->add_option("--atol", ra.atol, "absolute tolerance")->check(CLI::PositiveNumber);
-  run_cmd->add_option("--max-step", ra.max_step, "largest step [s]")->check(CLI::PositiveNumber);
+  run_cmd->add_option("--t-end", ra.t_end, "end time [s]");
+  run_cmd->add_option("--dt-out", ra.dt_out, "output interval [s]");
+  run_cmd->add_option("--rtol", ra.rtol, "relative tolerance, 1e-14 to 0.1");
+  run_cmd->add_option("--atol", ra.atol, "absolute tolerance");
+  run_cmd->add_option("--max-step", ra.max_step, "largest step [s]");
   run_cmd->add_option("--set", ra.sets, "parameter NAME=VALUE (see `flexframe params MODEL`)");
-  run_cmd->add_option("--max-steps", ra.max_steps, "steps allowed in the whole run")
-      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--max-steps", ra.max_steps, "steps allowed in the whole run (1000000)");
+  run_cmd->add_option("--max-rows", ra.max_rows, "output rows allowed (10000000)");
   run_cmd->add_option("--vars", ra.vars,
                       "record only variables matching these patterns ('*' wildcard), e.g. "
                       "'rev.*' 'body.frame_a.r_0[*]'");
-  run_cmd->add_option("--out", ra.out, "CSV file (default MODEL.csv)");
+  run_cmd->add_option("--out", ra.out,
+                      "CSV file (default MODEL.csv); written as FILE.incomplete.csv until the "
+                      "run ends");
 
   std::vector<std::string> sets;
   auto* structure_cmd =
@@ -242,18 +379,39 @@ int main(int argc, char** argv) {
   structure_cmd->add_option("MODEL", model, "model name")->required();
   structure_cmd->add_option("--set", sets, "parameter NAME=VALUE");
 
-  double time = 0.0;
+  std::string time;
   auto* static_cmd = app.add_subcommand("static", "static equilibrium: where does it settle");
   static_cmd->add_option("MODEL", model, "model name")->required();
   static_cmd->add_option("--set", sets, "parameter NAME=VALUE");
-  static_cmd->add_option("--time", time, "time at which loads are evaluated [s]");
+  static_cmd->add_option("--time", time, "time at which loads are evaluated [s] (0)");
 
   std::string thesis_out = "thesis-out";
   auto* thesis_cmd = app.add_subcommand(
       "thesis", "the main job: run the thesis's seven tests and print its tables 4-6 beside ours");
   thesis_cmd->add_option("--out", thesis_out, "folder for one CSV per model (default thesis-out)");
 
-  CLI11_PARSE(app, argc, argv);
+  // `flexframe Pendulum run`: say what is wrong instead of CLI11's "MODEL is required"
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string first = argv[1];
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == first;
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      bool is_model = false;
+      for (const ff::ModelSpec& m : ff::models()) is_model = is_model || m.name == first;
+      std::cerr << "error: '" << first << "' is not a subcommand (" << names << ")"
+                << (is_model ? "; to simulate the model: flexframe run " + first : "") << "\n";
+      return kInputError;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kDone : kInputError;
+  }
   try {
     if (app.got_subcommand("list")) return list_models();
     if (params->parsed()) return show_params(model);
@@ -264,11 +422,33 @@ int main(int argc, char** argv) {
       std::cout << ff::run_thesis(thesis_out).to_text();
       std::cout << "CSV files in " << thesis_out << "/\n";
       plot_thesis(thesis_out);
-      return 0;
+      return kDone;
     }
-  } catch (const std::exception& e) {
+  } catch (const ff::Interrupted& e) {
+    std::cerr << "stopped: " << e.what() << " by signal " << g_signal << "\n";
+    return 128 + (g_signal ? g_signal : SIGINT);
+  } catch (const ff::SolverError& e) {
     std::cerr << "error: " << e.what() << "\n";
-    return 1;
+    return kSolverFailure;
+  } catch (const ff::WriteError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kWriteFailure;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kWriteFailure;
+  } catch (const ff::ParameterError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kInputError;
+  } catch (const ff::ModelError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kInputError;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "error: out of memory while " << g_stage << "; the limits are " << memory_limits()
+              << "; make the model smaller (e.g. fewer elements)\n";
+    return kOutOfMemory;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return kInternalError;
   }
-  return 0;
+  return kDone;
 }

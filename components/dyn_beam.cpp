@@ -1,19 +1,19 @@
 #include "components/dyn_beam.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include "core/errors.hpp"
+#include "core/text.hpp"
 
 namespace flexframe {
 
 RayleighDamping RayleighDamping::from_ratio(double zeta, double f1, double f2) {
-  if (!(zeta >= 0.0) || !(f1 > 0.0) || !(f2 > f1)) {
-    std::ostringstream s;
-    s << "damping: needs zeta >= 0 and 0 < f1 < f2 (zeta " << zeta << ", f1 " << f1 << " Hz, f2 "
-      << f2 << " Hz)";
-    throw ParameterError(s.str());
-  }
+  auto fail = [](const char* name, const char* rule, double v) {
+    throw ParameterError(std::string("damping.") + name + ": " + rule + " (" + exact_text(v) + ")");
+  };
+  if (!(zeta >= 0.0) || !std::isfinite(zeta)) fail("zeta", "must be finite and >= 0", zeta);
+  if (!(f1 > 0.0) || !std::isfinite(f1)) fail("f1", "must be positive and finite [Hz]", f1);
+  if (!(f2 > f1) || !std::isfinite(f2)) fail("f2", "must be finite and greater than f1 [Hz]", f2);
   const double w1 = 2 * 3.14159265358979323846 * f1, w2 = 2 * 3.14159265358979323846 * f2;
   // ζ = α1/(2ω_i) + α2·ω_i/2, i = 1, 2
   RayleighDamping d;
@@ -24,10 +24,10 @@ RayleighDamping RayleighDamping::from_ratio(double zeta, double f1, double f2) {
 
 std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const BeamSpec& b,
                                               const RayleighDamping& damping) {
-  if (!(damping.alpha1 >= 0.0) || !(damping.alpha2 >= 0.0))
-    throw ParameterError(owner + ".damping: alpha1 and alpha2 must not be negative (" +
-                         std::to_string(damping.alpha1) + ", " + std::to_string(damping.alpha2) +
-                         ")");
+  for (auto [name, v] : {std::pair{"alpha1", damping.alpha1}, {"alpha2", damping.alpha2}})
+    if (!(v >= 0.0) || !std::isfinite(v))
+      throw ParameterError(owner + ".damping." + name + ": must be finite and >= 0 (" +
+                           exact_text(v) + ")");
   auto data = std::make_shared<FlexibleData>();
   try {
     data->inv = beam_invariants(b);

@@ -4,6 +4,8 @@
 #include <map>
 #include <sstream>
 
+#include "core/errors.hpp"
+
 namespace flexframe {
 
 Dae::Workspace Dae::make_workspace() const {
@@ -17,10 +19,44 @@ Dae::Workspace Dae::make_workspace() const {
   return ws;
 }
 
-int Dae::find(const std::string& name) const {
+int Dae::try_find(const std::string& name) const {
   auto it = std::lower_bound(aliases_.begin(), aliases_.end(), name,
                              [](const auto& a, const std::string& n) { return a.first < n; });
   return (it != aliases_.end() && it->first == name) ? it->second : -1;
+}
+
+namespace {
+
+/// Levenshtein distance, for suggesting names.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+int Dae::find(const std::string& name) const {
+  const int v = try_find(name);
+  if (v >= 0) return v;
+  std::vector<std::pair<std::size_t, const std::string*>> near;
+  for (const auto& alias : aliases_)
+    near.emplace_back(edit_distance(name, alias.first), &alias.first);
+  const std::size_t shown = std::min<std::size_t>(5, near.size());
+  std::partial_sort(near.begin(), near.begin() + shown, near.end());
+  std::string list;
+  for (std::size_t k = 0; k < shown; ++k) list += (k ? ", " : "") + *near[k].second;
+  throw ModelError("'" + name + "': no such variable in " + report_.model_name +
+                   (list.empty() ? std::string() : "; closest names: " + list));
 }
 
 const Component* Dae::equation_owner(int i) const {

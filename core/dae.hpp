@@ -45,8 +45,11 @@ class Dae {
   const std::vector<bool>& differential() const { return differential_; }
   /// Start values of y (y' starts at zero).
   const std::vector<double>& start() const { return start_; }
-  /// Index of a variable by its name (any alias of a frame potential works), or -1.
+  /// Index of a variable by its name (any alias of a frame potential works).
+  /// @throws ModelError naming the closest names when there is no such variable.
   int find(const std::string& name) const;
+  /// Index of a variable by its name, or -1.
+  int try_find(const std::string& name) const;
   /// Owner component of equation i, for error messages.
   const Component* equation_owner(int i) const;
 

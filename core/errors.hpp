@@ -26,4 +26,16 @@ class SolverError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A run was asked to stop (SolverOptions::stop_request, set by a signal handler).
+class Interrupted : public SolverError {
+ public:
+  using SolverError::SolverError;
+};
+
+/// A result file could not be written: the message names the path and the system's reason.
+class WriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace flexframe

@@ -10,33 +10,35 @@
 namespace flexframe {
 
 ModelSpec free_fall_spec() {
+  const ParamRange kVelocity = ParamRange::between(-1e4, 1e4),
+                   kSpin = ParamRange::between(-1e4, 1e4);
   SolverOptions o;
   o.t_end = 2.0;
   o.dt_out = 1e-2;
-  return {
-      "FreeFall",
-      "free rigid body (its own root) with initial velocity and spin about all three axes",
-      {{"m", 2.0, "kg", "mass"},
-       {"Ixx", 0.1, "kg.m2", "principal moment about frame_a x (frame_a at the centre of mass)"},
-       {"Iyy", 0.2, "kg.m2", "principal moment about frame_a y"},
-       {"Izz", 0.25, "kg.m2", "principal moment about frame_a z"},
-       {"vx", 1.0, "m/s", "initial velocity, world x"},
-       {"vy", 5.0, "m/s", "initial velocity, world y (up)"},
-       {"vz", 0.0, "m/s", "initial velocity, world z"},
-       {"wx", 0.5, "rad/s", "initial spin about frame_a x"},
-       {"wy", 4.0, "rad/s", "initial spin about frame_a y (the unstable middle axis)"},
-       {"wz", 0.5, "rad/s", "initial spin about frame_a z"}},
-      o,
-      [](Model& m, const ParamValues& p) {
-        m.add<World>("world");
-        RigidBody::Params b;
-        b.mass.m = p("m");
-        b.mass.r_CM = Vec3d::Zero();
-        b.mass.I = Vec3d(p("Ixx"), p("Iyy"), p("Izz")).asDiagonal();
-        b.start.v_0 = Vec3d(p("vx"), p("vy"), p("vz"));
-        b.start.w_a = Vec3d(p("wx"), p("wy"), p("wz"));
-        m.add<RigidBody>("body", b);
-      }};
+  return {"FreeFall",
+          "free rigid body (its own root) with initial velocity and spin about all three axes",
+          {{"m", 2.0, "kg", "mass", ParamRange::between(1e-9, 1e6)},
+           {"Ixx", 0.1, "kg.m2", "principal moment about frame_a x (frame_a at the centre of mass)",
+            ParamRange::positive(1e6)},
+           {"Iyy", 0.2, "kg.m2", "principal moment about frame_a y", ParamRange::positive(1e6)},
+           {"Izz", 0.25, "kg.m2", "principal moment about frame_a z", ParamRange::positive(1e6)},
+           {"vx", 1.0, "m/s", "initial velocity, world x", kVelocity},
+           {"vy", 5.0, "m/s", "initial velocity, world y (up)", kVelocity},
+           {"vz", 0.0, "m/s", "initial velocity, world z", kVelocity},
+           {"wx", 0.5, "rad/s", "initial spin about frame_a x", kSpin},
+           {"wy", 4.0, "rad/s", "initial spin about frame_a y (the unstable middle axis)", kSpin},
+           {"wz", 0.5, "rad/s", "initial spin about frame_a z", kSpin}},
+          o,
+          [](Model& m, const ParamValues& p) {
+            m.add<World>("world");
+            RigidBody::Params b;
+            b.mass.m = p("m");
+            b.mass.r_CM = Vec3d::Zero();
+            b.mass.I = Vec3d(p("Ixx"), p("Iyy"), p("Izz")).asDiagonal();
+            b.start.v_0 = Vec3d(p("vx"), p("vy"), p("vz"));
+            b.start.w_a = Vec3d(p("wx"), p("wy"), p("wz"));
+            m.add<RigidBody>("body", b);
+          }};
 }
 
 }  // namespace flexframe

@@ -14,10 +14,12 @@ namespace {
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 std::vector<ParamSpec> pendulum_params() {
-  return {{"phi0", 10.0, "deg", "release angle of rev.phi (from rest)"},
-          {"L", 1.0, "m", "distance from the hinge to the mass (offset (0, -L, 0) at phi = 0)"},
-          {"m", 1.0, "kg", "point mass"},
-          {"d", 0.0, "N.m.s/rad", "viscous damping in the hinge"}};
+  return {{"phi0", 10.0, "deg", "release angle of rev.phi (from rest)",
+           ParamRange::between(-360.0, 360.0)},
+          {"L", 1.0, "m", "distance from the hinge to the mass (offset (0, -L, 0) at phi = 0)",
+           ParamRange::between(1e-6, 1e3)},
+          {"m", 1.0, "kg", "point mass", ParamRange::between(1e-9, 1e6)},
+          {"d", 0.0, "N.m.s/rad", "viscous damping in the hinge", ParamRange::between(0.0, 1e6)}};
 }
 
 Revolute::Params hinge(const ParamValues& p) {

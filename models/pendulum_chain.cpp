@@ -18,17 +18,14 @@ ModelSpec pendulum_chain_spec() {
   o.dt_out = 1e-2;
   return {"PendulumChain",
           "n rigid links hinged end to end about z (n = 2: double pendulum)",
-          {{"n", 3.0, "1", "number of links (1 to 10000)"},
-           {"L", 0.5, "m", "length of each link"},
-           {"m", 1.0, "kg", "mass at the end of each link"},
-           {"phi0", 60.0, "deg", "release angle of the first joint (the others start straight)"}},
+          {{"n", 3.0, "1", "number of links", ParamRange::count(1, 10000)},
+           {"L", 0.5, "m", "length of each link", ParamRange::between(1e-6, 1e3)},
+           {"m", 1.0, "kg", "mass at the end of each link", ParamRange::between(1e-9, 1e6)},
+           {"phi0", 60.0, "deg", "release angle of the first joint (the others start straight)",
+            ParamRange::between(-360.0, 360.0)}},
           o,
           [](Model& model, const ParamValues& p) {
-            const double n_real = p("n");
-            if (!(n_real >= 1 && n_real <= 10000 && n_real == std::floor(n_real)))
-              throw ParameterError("PendulumChain.n: must be a whole number from 1 to 10000 (" +
-                                   std::to_string(n_real) + ")");
-            const int n = static_cast<int>(n_real);
+            const int n = p.count("n");
             const Frame* previous = &model.add<World>("world").frame_b;
             for (int i = 1; i <= n; ++i) {
               Revolute::Params rp;

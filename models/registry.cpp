@@ -1,13 +1,41 @@
 #include "models/registry.hpp"
 
+#include <cmath>
+#include <set>
+
 #include "core/errors.hpp"
+#include "core/text.hpp"
 
 namespace flexframe {
+
+bool ParamRange::contains(double x) const {
+  if (!std::isfinite(x)) return false;
+  if (lo_open ? !(x > lo) : !(x >= lo)) return false;
+  if (!(x <= hi)) return false;
+  return !whole || x == std::floor(x);
+}
+
+std::string ParamRange::rule() const {
+  if (whole) return "must be a whole number from " + exact_text(lo) + " to " + exact_text(hi);
+  if (lo_open && lo == 0.0) return "must be a positive finite number at most " + exact_text(hi);
+  return std::string("must be a finite number ") + (lo_open ? "above " : "from ") + exact_text(lo) +
+         (lo_open ? " and at most " : " to ") + exact_text(hi);
+}
+
+std::string ParamRange::interval() const {
+  if (whole) return exact_text(lo) + ".." + exact_text(hi) + " whole";
+  return (lo_open ? "(" : "[") + exact_text(lo) + ", " + exact_text(hi) + "]";
+}
 
 double ParamValues::operator()(const std::string& name) const {
   auto it = v_.find(name);
   if (it == v_.end()) throw ParameterError(name + ": the model declares no such parameter");
   return it->second;
+}
+
+void ParamValues::reject(const std::string& name, const std::string& rule) const {
+  throw ParameterError(model_ + "." + name + ": " + rule + " (got " + exact_text((*this)(name)) +
+                       ")");
 }
 
 const std::vector<ModelSpec>& models() {
@@ -33,6 +61,7 @@ ParamValues resolve_params(const ModelSpec& spec,
                            const std::vector<std::pair<std::string, double>>& sets) {
   std::map<std::string, double> v;
   for (const ParamSpec& p : spec.params) v[p.name] = p.value;
+  std::set<std::string> given;
   for (const auto& [name, value] : sets) {
     if (!v.count(name)) {
       std::string valid;
@@ -40,9 +69,18 @@ ParamValues resolve_params(const ModelSpec& spec,
       throw ParameterError(spec.name + "." + name + ": no such parameter; valid: " +
                            (valid.empty() ? std::string("none") : valid));
     }
+    if (!given.insert(name).second)
+      throw ParameterError(spec.name + "." + name + ": set twice (" + exact_text(v[name]) +
+                           " and " + exact_text(value) + "); give each parameter once");
     v[name] = value;
   }
-  return ParamValues(std::move(v));
+  // defaults are checked too: a default outside its own range is a bug in the model
+  for (const ParamSpec& p : spec.params)
+    if (!p.range.contains(v[p.name]))
+      throw ParameterError(spec.name + "." + p.name + ": " + p.range.rule() +
+                           (p.unit == "1" ? "" : " [" + p.unit + "]") + " (got " +
+                           exact_text(v[p.name]) + ")");
+  return ParamValues(spec.name, std::move(v));
 }
 
 std::unique_ptr<Model> build_model(const ModelSpec& spec, const ParamValues& values) {

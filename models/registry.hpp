@@ -1,4 +1,8 @@
 // models/registry.hpp — named scene builders with documented parameters.
+//
+// Every parameter declares the range it may take (ParamRange). Values enter through
+// resolve_params(), which checks them against that range once, naming the model, the parameter,
+// the value and the rule; builders then trust what they read.
 #pragma once
 
 #include <functional>
@@ -13,21 +17,54 @@
 
 namespace flexframe {
 
+/// The values a parameter may take: always finite, inside [lo, hi] (lo excluded when
+/// `lo_open`), and a whole number when `whole`.
+struct ParamRange {
+  double lo, hi;
+  bool lo_open = false;
+  bool whole = false;
+  /// x > 0 and x <= hi (lengths, masses, moduli, frequencies).
+  static ParamRange positive(double hi) { return {0.0, hi, true, false}; }
+  /// lo <= x <= hi.
+  static ParamRange between(double lo, double hi) { return {lo, hi, false, false}; }
+  /// A whole number lo..hi (counts).
+  static ParamRange count(int lo, int hi) { return {double(lo), double(hi), false, true}; }
+  bool contains(double x) const;
+  /// The rule in words, e.g. "must be a positive finite number at most 1e+06".
+  std::string rule() const;
+  /// The range as an interval: "(0, 1000]", "[-360, 360]", "1..1000 whole".
+  std::string interval() const;
+};
+
 struct ParamSpec {
+  ParamSpec(std::string name, double value, std::string unit, std::string doc, ParamRange range)
+      : name(std::move(name)),
+        value(value),
+        unit(std::move(unit)),
+        doc(std::move(doc)),
+        range(range) {}
   std::string name;
   double value;  ///< default
   std::string unit;
   std::string doc;  ///< one line of meaning
+  ParamRange range;
 };
 
-/// Parameter values of one build, by name.
+/// Parameter values of one build, by name; checked against their ranges by resolve_params().
 class ParamValues {
  public:
-  explicit ParamValues(std::map<std::string, double> v) : v_(std::move(v)) {}
+  ParamValues(std::string model, std::map<std::string, double> v)
+      : model_(std::move(model)), v_(std::move(v)) {}
   /// @throws ParameterError for a name the model does not declare (a bug in the builder).
   double operator()(const std::string& name) const;
+  /// A count parameter (declared with ParamRange::count) as an int.
+  int count(const std::string& name) const { return static_cast<int>((*this)(name)); }
+  /// For rules that join several parameters (f1 < f2): throws ParameterError shaped
+  /// "<model>.<name>: <rule> (got <value>)".
+  [[noreturn]] void reject(const std::string& name, const std::string& rule) const;
 
  private:
+  std::string model_;
   std::map<std::string, double> v_;
 };
 
@@ -44,7 +81,9 @@ const std::vector<ModelSpec>& models();
 /// @throws ModelError naming the registered models if `name` is not one of them.
 const ModelSpec& find_model(const std::string& name);
 /// Defaults overridden by `sets` ({name, value} pairs).
-/// @throws ParameterError for unknown names, listing the valid ones.
+/// @throws ParameterError for unknown names (listing the valid ones), a name given twice, or a
+///   value outside its range: "Pendulum.L: must be a positive finite number at most 1e+06 [m]
+///   (got -1)".
 ParamValues resolve_params(const ModelSpec& spec,
                            const std::vector<std::pair<std::string, double>>& sets);
 /// Builds the model with the given parameters.

@@ -14,9 +14,9 @@ ModelSpec sliding_mass_spec() {
   o.dt_out = 1e-3;
   return {"SlidingMass",
           "prismatic joint with prescribed 0.1·sin(2π·10·t) m carrying a mass",
-          {{"A", 0.1, "m", "amplitude of the prescribed motion"},
-           {"f", 10.0, "Hz", "frequency of the prescribed motion"},
-           {"m", 1.0, "kg", "sliding mass"}},
+          {{"A", 0.1, "m", "amplitude of the prescribed motion", ParamRange::between(-1e3, 1e3)},
+           {"f", 10.0, "Hz", "frequency of the prescribed motion", ParamRange::between(0.0, 1e6)},
+           {"m", 1.0, "kg", "sliding mass", ParamRange::between(1e-9, 1e6)}},
           o,
           [](Model& m, const ParamValues& p) {
             auto& world = m.add<World>("world");

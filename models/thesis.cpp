@@ -11,6 +11,7 @@
 #include "components/prismatic.hpp"
 #include "components/rigid_body.hpp"
 #include "core/errors.hpp"
+#include "core/text.hpp"
 #include "models/registry.hpp"
 
 namespace flexframe {
@@ -20,42 +21,39 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 std::vector<ParamSpec> beam_params() {
-  return {{"L", 1.0, "m", "beam length"},
-          {"h", 0.05, "m", "section height (along y)"},
-          {"w", 0.05, "m", "section width (along z)"},
-          {"E", 70e9, "Pa", "Young's modulus"},
-          {"G", 26e9, "Pa", "shear modulus"},
-          {"rho", 2700.0, "kg/m3", "density"},
-          {"nelm", 5.0, "1", "number of beam elements"},
+  return {{"L", 1.0, "m", "beam length", ParamRange::between(1e-6, 1e3)},
+          {"h", 0.05, "m", "section height (along y)", ParamRange::between(1e-6, 10.0)},
+          {"w", 0.05, "m", "section width (along z)", ParamRange::between(1e-6, 10.0)},
+          {"E", 70e9, "Pa", "Young's modulus", ParamRange::between(1.0, 1e13)},
+          {"G", 26e9, "Pa", "shear modulus", ParamRange::between(1.0, 1e13)},
+          {"rho", 2700.0, "kg/m3", "density", ParamRange::between(1e-3, 1e5)},
+          {"nelm", 5.0, "1", "number of beam elements", ParamRange::count(1, 1000)},
           // The thesis does not state its damping. One Rayleigh setting, ζ at the first bending
           // (41.13 Hz) and first torsion (712.8 Hz) modes of the clamped beam, was calibrated so
           // that ForceXZTorqueXZ's u_y(0.012 s) equals Dymola's 21.8086e-3 m (bisection on ζ at
           // rtol 1e-9; tests/models/thesis_report_test.cpp checks it). It is used unchanged in
           // every model: the other first amplitudes are predictions.
-          {"zeta", 0.11771, "1", "Rayleigh damping ratio at f1 and f2 (0: undamped)"},
-          {"f1", 41.13, "Hz", "lower frequency of the Rayleigh fit (first bending mode)"},
-          {"f2", 712.8, "Hz", "upper frequency of the Rayleigh fit (first torsion mode)"},
-          {"scale", 1.0, "1", "factor on every load (for the proportionality tests)"}};
-}
-
-int whole(const ParamValues& p, const std::string& name, int lo, int hi) {
-  const double v = p(name);
-  if (!(v >= lo && v <= hi && v == std::floor(v)))
-    throw ParameterError(name + ": must be a whole number from " + std::to_string(lo) + " to " +
-                         std::to_string(hi) + " (" + std::to_string(v) + ")");
-  return static_cast<int>(v);
+          {"zeta", 0.11771, "1", "Rayleigh damping ratio at f1 and f2 (0: undamped)",
+           ParamRange::between(0.0, 10.0)},
+          {"f1", 41.13, "Hz", "lower frequency of the Rayleigh fit (first bending mode)",
+           ParamRange::positive(1e9)},
+          {"f2", 712.8, "Hz", "upper frequency of the Rayleigh fit (first torsion mode), > f1",
+           ParamRange::positive(1e9)},
+          {"scale", 1.0, "1", "factor on every load (for the proportionality tests)",
+           ParamRange::between(-1e3, 1e3)}};
 }
 
 DynBeam::Params beam_from(const ParamValues& p, double length_factor = 1.0, int nelm = 0) {
   DynBeam::Params b;
   b.beam.L = p("L") * length_factor;
-  b.beam.nelm = nelm > 0 ? nelm : whole(p, "nelm", 1, 1000);
+  b.beam.nelm = nelm > 0 ? nelm : p.count("nelm");
   b.beam.E = p("E");
   b.beam.G = p("G");
   b.beam.rho = p("rho");
   b.beam.section = CrossSection::rectangle(p("h"), p("w"));
-  b.damping = p("zeta") > 0.0 ? RayleighDamping::from_ratio(p("zeta"), p("f1"), p("f2"))
-                              : RayleighDamping{};
+  if (!(p("f2") > p("f1")))
+    p.reject("f2", "must be greater than f1 = " + exact_text(p("f1")) + " Hz");
+  b.damping = RayleighDamping::from_ratio(p("zeta"), p("f1"), p("f2"));
   return b;
 }
 
@@ -234,8 +232,10 @@ std::vector<ModelSpec> thesis_specs() {
       // every stiff mode is undamped and must be followed: two elements keep a 1 s run short
       if (q.name == "nelm") q.value = 2.0;
     }
-    params.push_back({"spin", 2.0, "rad/s", "initial angular velocity about frame_a's y axis"});
-    params.push_back({"bend", 1e-3, "m", "initial tip deflection along y (a quadratic shape)"});
+    params.push_back({"spin", 2.0, "rad/s", "initial angular velocity about frame_a's y axis",
+                      ParamRange::between(-1e4, 1e4)});
+    params.push_back({"bend", 1e-3, "m", "initial tip deflection along y (a quadratic shape)",
+                      ParamRange::between(-10.0, 10.0)});
     SolverOptions o = thesis_defaults(1.0);
     s.push_back({"FreeBeam",
                  "an unsupported, undamped beam (a root with six rigid states), started bent "
@@ -268,12 +268,12 @@ std::vector<ModelSpec> thesis_specs() {
 
   {
     auto params = beam_params();
-    params.push_back({"k", 3.0, "1", "number of beams in the chain (1 to 1000)"});
+    params.push_back({"k", 3.0, "1", "number of beams in the chain", ParamRange::count(1, 1000)});
     s.push_back({"BeamChain",
                  "k clamped beams of nelm elements each, end to end (total length L), "
                  "ForceXZTorqueXZ loads at the end",
                  params, thesis_defaults(), [](Model& m, const ParamValues& p) {
-                   const int k = whole(p, "k", 1, 1000);
+                   const int k = p.count("k");
                    m.add<World>("world", World::Params{Vec3d::Zero()});
                    const Frame* previous = &m.add<Fixed>("clamp").frame_b;
                    for (int i = 1; i <= k; ++i) {

@@ -45,7 +45,7 @@ Run run(const std::string& model, const std::vector<std::string>& keep, const st
   r.names = keep;
   r.values.resize(keep.size());
   std::vector<int> index;
-  for (const auto& k : keep) index.push_back(dae.find(k));
+  for (const auto& k : keep) index.push_back(dae.find(k));  // throws for a wrong name
   std::unique_ptr<CsvWriter> csv;
   if (!dir.empty())
     csv = std::make_unique<CsvWriter>(dir + "/" + model + ".csv", dae.output_names(),
@@ -55,6 +55,7 @@ Run run(const std::string& model, const std::vector<std::string>& keep, const st
     for (std::size_t i = 0; i < index.size(); ++i) r.values[i].push_back(y[index[i]]);
     if (csv) csv->row(t, y);
   });
+  if (csv) csv->commit();
   return r;
 }
 

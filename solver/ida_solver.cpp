@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/errors.hpp"
+#include "core/text.hpp"
 #include "solver/newton.hpp"
 #include "solver/sundials_handles.hpp"
 
@@ -27,15 +28,25 @@ struct Problem {
   Dae::Workspace ws;
   std::string error;  ///< exception text or IDA's last message
   SUNLinearSolver ls = nullptr;
+  const volatile std::sig_atomic_t* stop_request = nullptr;
+  bool stopped = false;
+  int nonfinite_equation = -1;  ///< the last equation whose residual was NaN or inf
 };
 
 int residual_cb(realtype t, N_Vector yy, N_Vector yp, N_Vector rr, void* user) {
   auto* p = static_cast<Problem*>(user);
+  if (p->stop_request && *p->stop_request) {
+    p->stopped = true;
+    return -1;  // unrecoverable: IDASolve returns at once
+  }
   try {
     double* r = N_VGetArrayPointer(rr);
     p->dae->residual(t, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), r, p->ws);
     for (int i = 0; i < p->dae->size(); ++i)
-      if (!std::isfinite(r[i])) return 1;  // recoverable: IDA retries with a smaller step
+      if (!std::isfinite(r[i])) {
+        p->nonfinite_equation = i;
+        return 1;  // recoverable: IDA retries with a smaller step
+      }
     return 0;
   } catch (const std::exception& e) {
     p->error = e.what();
@@ -79,18 +90,76 @@ double span_scale(const SolverOptions& o) {
   return std::max({1.0, std::abs(o.t_start), std::abs(o.t_end)});
 }
 
-void check_options(const SolverOptions& o) {
-  auto fail = [](const std::string& what, double v) {
-    std::ostringstream s;
-    s << "solver." << what << " (" << v << ")";
-    throw ParameterError(s.str());
+/// The shortest run, relative to span_scale(): IDA's first steps need room above its rounding.
+constexpr double kMinSpan = 1e-12;
+
+/// The number of output rows: t_start, every dt_out after it, and t_end.
+double output_rows(const SolverOptions& o) {
+  return std::ceil((o.t_end - o.t_start) / o.dt_out - 1e-9) + 1.0;
+}
+
+}  // namespace
+
+void check_solver_options(const SolverOptions& o) {
+  // `what` names the option as SolverOptions and as the command line spell it
+  auto fail = [](const std::string& what, const std::string& rule, double v) {
+    throw ParameterError("solver." + what + ": " + rule + " (got " + exact_text(v) + ")");
   };
-  if (!(o.t_end > o.t_start)) fail("t_end: must be greater than t_start", o.t_end);
-  if (!(o.dt_out > 0.0)) fail("dt_out: output interval must be positive", o.dt_out);
-  if (!(o.rtol > 0.0) || o.rtol >= 1.0) fail("rtol: must lie in (0, 1)", o.rtol);
-  if (!(o.atol > 0.0)) fail("atol: must be positive", o.atol);
-  if (o.max_step < 0.0) fail("max_step: must not be negative", o.max_step);
-  if (o.max_steps <= 0) fail("max_steps: must be positive", static_cast<double>(o.max_steps));
+  if (!std::isfinite(o.t_start)) fail("t_start", "must be a finite number of seconds", o.t_start);
+  if (!std::isfinite(o.t_end) || !(o.t_end > o.t_start))
+    fail("t_end (--t-end)", "must be a finite time after t_start = " + exact_text(o.t_start) + " s",
+         o.t_end);
+  // IDA cannot resolve a shorter span: its first step would be below its rounding floor
+  if (o.t_end - o.t_start < kMinSpan * span_scale(o))
+    fail("t_end (--t-end)",
+         "the run must span at least " + exact_text(kMinSpan * span_scale(o)) + " s", o.t_end);
+  if (!(o.dt_out > 0.0) || !std::isfinite(o.dt_out))
+    fail("dt_out (--dt-out)", "must be a positive finite number of seconds", o.dt_out);
+  // below 1e-14 the tolerance is under the rounding of the states; above 0.1 nothing is accurate
+  if (!(o.rtol >= 1e-14 && o.rtol <= 0.1))
+    fail("rtol (--rtol)", "must lie in [1e-14, 0.1]", o.rtol);
+  if (!(o.atol > 0.0) || !std::isfinite(o.atol))
+    fail("atol (--atol)", "must be a positive finite number", o.atol);
+  if (!(o.max_step >= 0.0) || !std::isfinite(o.max_step))
+    fail("max_step (--max-step)", "must be a finite number of seconds, >= 0 (0: no limit)",
+         o.max_step);
+  if (o.max_steps <= 0)
+    fail("max_steps (--max-steps)", "must be positive", static_cast<double>(o.max_steps));
+  if (o.max_outputs <= 0)
+    fail("max_outputs (--max-rows)", "must be positive", static_cast<double>(o.max_outputs));
+  const double rows = output_rows(o);
+  if (rows > static_cast<double>(o.max_outputs)) {
+    std::ostringstream s;
+    s << "solver.dt_out (--dt-out): t = " << o.t_start << " .. " << o.t_end << " s every "
+      << o.dt_out << " s gives " << rows
+      << " output rows, more than max_outputs = " << o.max_outputs
+      << " (--max-rows); raise --dt-out, or --max-rows if that many are meant";
+    throw ParameterError(s.str());
+  }
+}
+
+namespace {
+
+/// What to change when IDA stops with `code`.
+std::string hint(int code) {
+  switch (code) {
+    case IDA_TOO_MUCH_ACC:
+      return "the tolerances ask for more than double precision holds: raise --rtol or --atol";
+    case IDA_ERR_FAIL:
+      return "the error test failed repeatedly at a tiny step: the motion may jump or become "
+             "singular here; check the model near this time, or try a smaller --max-step";
+    case IDA_CONV_FAIL:
+    case IDA_LSETUP_FAIL:
+    case IDA_LSOLVE_FAIL:
+      return "Newton's method failed repeatedly at a tiny step: the model may be singular or "
+             "lose a solution near this time (a joint at a dead point, a load beyond what the "
+             "model can carry); try a tighter --rtol or a smaller --max-step";
+    case IDA_REP_RES_ERR:
+      return "the residual was NaN or inf at every try: the state left the range where the "
+             "model is defined";
+    default:
+      return "";
+  }
 }
 
 }  // namespace
@@ -106,7 +175,7 @@ std::string SolverStats::to_text() const {
 }
 
 SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& output) {
-  check_options(o);
+  check_solver_options(o);
   const int n = dae.size();
   // Newton to full precision first (also gives the algebraic y' IDA's predictor starts from);
   // IDACalcIC then confirms them.
@@ -121,6 +190,7 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
     NV_Ith_S(id.get(), i) = dae.differential()[i] ? 1.0 : 0.0;
   }
   Problem problem{&dae, dae.make_workspace(), {}};
+  problem.stop_request = o.stop_request;
   // declared before the IDA memory, so destroyed after it (the SUNDIALS examples' order)
   Matrix J(SUNSparseMatrix(n, n, dae.nnz(), CSC_MAT, ctx.get()));
   load_pattern(dae, J.get());
@@ -185,12 +255,28 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
     IDAGetEstLocalErrors(ida, ele.get());
     std::vector<double> weighted(n);
     for (int i = 0; i < n; ++i) weighted[i] = NV_Ith_S(ewt.get(), i) * NV_Ith_S(ele.get(), i);
-    double t_fail = 0.0;
+    double t_fail = 0.0, h = 0.0;
     IDAGetCurrentTime(ida, &t_fail);
+    IDAGetCurrentStep(ida, &h);
+    if (problem.stopped) {
+      std::ostringstream s;
+      s << "interrupted at t = " << t_fail << " s";
+      throw Interrupted(s.str());
+    }
     std::ostringstream s;
-    s << "IDA failed at t = " << t_fail << " s with " << flag_name(code) << " (" << code
-      << "): " << problem.error
-      << "; largest weighted local errors: " << largest(dae.variable_names(), weighted, 5);
+    s << "IDA failed at t = " << t_fail << " s (step " << h << " s) with " << flag_name(code)
+      << " (" << code << ")";
+    if (code == IDA_TOO_MUCH_WORK) {  // IDA's per-call limit is what is left of the run's
+      s << ": the run has taken all of its max_steps = " << o.max_steps
+        << " steps (--max-steps); raise --max-steps, or loosen --rtol if the model is stiff";
+      throw SolverError(s.str());
+    }
+    if (!problem.error.empty()) s << ": " << problem.error;
+    if (problem.nonfinite_equation >= 0)
+      s << "; last non-finite residual: " << dae.equation_names()[problem.nonfinite_equation];
+    s << "; largest weighted local errors: " << largest(dae.variable_names(), weighted, 5);
+    const std::string what = hint(code);
+    if (!what.empty()) s << "; " << what;
     throw SolverError(s.str());
   };
   auto add_counters = [&](SolverStats& total) {
@@ -214,9 +300,9 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
       double t_now = 0.0;
       IDAGetCurrentTime(ida, &t_now);
       std::ostringstream msg;
-      msg << "IDA failed at t = " << t_now
-          << " s: the run has taken all its max_steps = " << o.max_steps
-          << " steps; raise --max-steps or loosen the tolerances";
+      msg << "IDA stopped at t = " << t_now
+          << " s: the run has taken all of its max_steps = " << o.max_steps
+          << " steps (--max-steps); raise --max-steps, or loosen --rtol if the model is stiff";
       throw SolverError(msg.str());
     }
     IDASetMaxNumSteps(ida, o.max_steps - now.steps);  // IDA's limit is per call, ours per run

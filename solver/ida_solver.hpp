@@ -4,6 +4,7 @@
 // This folder is the only code that includes SUNDIALS.
 #pragma once
 
+#include <csignal>
 #include <functional>
 #include <string>
 #include <vector>
@@ -20,6 +21,12 @@ struct SolverOptions {
   double atol = 1e-8;     ///< absolute tolerance, > 0
   double max_step = 0.0;  ///< largest step [s]; 0 = no limit
   long max_steps = 1000000;  ///< steps allowed in the whole run
+  /// Output rows allowed: (t_end − t_start)/dt_out + 1 beyond this is refused before the run
+  /// (10^7 rows of a beam model are gigabytes of CSV).
+  long max_outputs = 10000000;
+  /// When set, the run stops with Interrupted as soon as *stop_request is nonzero (checked at
+  /// every residual evaluation; a signal handler may set it).
+  const volatile std::sig_atomic_t* stop_request = nullptr;
   /// Include the algebraic unknowns in IDA's local error test. Off by default: they follow from
   /// the states (index 1), and the outputs are projected onto F = 0 at each output time instead.
   bool algebraic_error_test = false;
@@ -33,14 +40,18 @@ struct SolverStats {
   std::string to_text() const;
 };
 
+/// @throws ParameterError naming the first option that is out of range, its value and the rule.
+void check_solver_options(const SolverOptions& options);
+
 /// Called at t_start and at every output time with y(t) and y'(t) (size dae.size()).
 using OutputFn = std::function<void(double t, const double* y, const double* yp)>;
 
 /// Consistent initial values (IDACalcIC: algebraic y and differential y' from the differential y
 /// of dae.start()), then integration to t_end with output every dt_out.
-/// @throws ParameterError for invalid options; SolverError when IDA fails: the message gives the
-///   time, IDA's return code and the variables with the largest weighted local error. Outputs up
-///   to the failure have already been delivered.
+/// @throws ParameterError for invalid options (each names the option, the value and the rule);
+///   SolverError when IDA fails: the message gives the time, IDA's return code, the variables
+///   with the largest weighted local error and what to change; Interrupted when stop_request is
+///   set. Outputs up to the failure have already been delivered.
 SolverStats simulate(const Dae& dae, const SolverOptions& options, const OutputFn& output);
 
 struct StaticOptions {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/errors.hpp"
+#include "core/text.hpp"
 #include "solver/ida_solver.hpp"
 #include "solver/sundials_handles.hpp"
 
@@ -285,9 +286,18 @@ void consistent_initial_values(const Dae& dae, double t, std::vector<double>& y,
 
 StaticResult solve_static(const Dae& dae, const StaticOptions& o, std::vector<double> y_guess) {
   const int n = dae.size();
-  if (!(o.pseudo_step > 0.0))
-    throw ParameterError("static.pseudo_step: must be positive (" + std::to_string(o.pseudo_step) +
+  if (!std::isfinite(o.time))
+    throw ParameterError("static.time (--time): must be a finite number of seconds (got " +
+                         exact_text(o.time) + ")");
+  if (!(o.tol > 0.0) || !std::isfinite(o.tol))
+    throw ParameterError("static.tol: must be a positive finite number (got " + exact_text(o.tol) +
                          ")");
+  if (!(o.pseudo_step > 0.0) || !std::isfinite(o.pseudo_step))
+    throw ParameterError("static.pseudo_step: must be a positive finite number of seconds (got " +
+                         exact_text(o.pseudo_step) + ")");
+  if (o.max_iterations < 1)
+    throw ParameterError("static.max_iterations: must be at least 1 (got " +
+                         std::to_string(o.max_iterations) + ")");
   StaticResult result;
   result.y = y_guess.empty() ? dae.start() : std::move(y_guess);
   if (static_cast<int>(result.y.size()) != n)

@@ -7,9 +7,7 @@
 namespace flexframe::test {
 
 double Trajectory::operator()(const std::string& name, std::size_t k) const {
-  const int i = dae->find(name);
-  EXPECT_GE(i, 0) << "no variable " << name;
-  return i < 0 ? NAN : y.at(k)[i];
+  return y.at(k)[dae->find(name)];
 }
 
 std::vector<double> Trajectory::series(const std::string& name) const {

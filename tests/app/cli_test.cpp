@@ -99,14 +99,14 @@ TEST(Cli, ListAndParams) {
 
 TEST(Cli, UnknownParameterListsTheValidOnes) {
   const Output o = flexframe("run Pendulum --set lenght=2 --out /dev/null");
-  EXPECT_EQ(o.status, 1);
+  EXPECT_EQ(o.status, 2);  // input error (docs/errors.md)
   EXPECT_THAT(o.err, AllOf(HasSubstr("lenght"), HasSubstr("phi0"), HasSubstr("L")));
 }
 
 TEST(Cli, BadValuesAndUnknownModelsAreExplained) {
   EXPECT_THAT(flexframe("run Pendulum --set phi0=abc").err, HasSubstr("not a number"));
   const Output o = flexframe("run Pendulm");
-  EXPECT_EQ(o.status, 1);
+  EXPECT_EQ(o.status, 2);
   EXPECT_THAT(o.err, AllOf(HasSubstr("Pendulm"), HasSubstr("Pendulum")));
   EXPECT_NE(flexframe("run Pendulum --t-end -1").status, 0);
 }
@@ -121,12 +121,15 @@ TEST(Cli, StaticSolveOfADampedPendulum) {
 
 TEST(Cli, FailedRunKeepsItsRowsAndSaysWhereItFailed) {
   const std::string csv = ::testing::TempDir() + "cli_failed.csv";
+  std::remove(csv.c_str());
   const Output o = flexframe("run Pendulum --max-steps 40 --dt-out 1e-3 --out " + csv);
-  EXPECT_EQ(o.status, 1);
-  EXPECT_THAT(
-      o.err, AllOf(HasSubstr("IDA failed at t ="), HasSubstr("max_steps = 40"), HasSubstr("kept")));
-  const auto c = read_csv(csv, {"rev.phi"});
-  EXPECT_GT(c.at("time").size(), 1u);  // the rows before the failure are on disk
+  EXPECT_EQ(o.status, 3);  // solver failure
+  EXPECT_THAT(o.err, AllOf(HasSubstr("IDA stopped at t ="), HasSubstr("max_steps = 40"),
+                           HasSubstr("--max-steps"), HasSubstr("kept")));
+  // the rows before the failure are on disk, under a name that says they are not all
+  const auto c = read_csv(incomplete_path(csv), {"rev.phi"});
+  EXPECT_GT(c.at("time").size(), 1u);
+  EXPECT_FALSE(std::ifstream(csv).good());
 }
 
 TEST(Cli, VarsSelectsColumns) {
