@@ -12,9 +12,7 @@ namespace flexframe {
 ModelSpec free_fall_spec() {
   const ParamRange kVelocity = ParamRange::between(-1e4, 1e4),
                    kSpin = ParamRange::between(-1e4, 1e4);
-  SolverOptions o;
-  o.t_end = 2.0;
-  o.dt_out = 1e-2;
+  const SolverOptions o = rigid_model_defaults(2.0, 1e-2);
   return {"FreeFall",
           "free rigid body (its own root) with initial velocity and spin about all three axes",
           {{"m", 2.0, "kg", "mass", ParamRange::between(1e-9, 1e6)},

@@ -39,10 +39,7 @@ RigidBody::Params bob(const ParamValues& p) {
 }
 
 SolverOptions pendulum_defaults() {
-  SolverOptions o;
-  o.t_end = 10.0;
-  o.dt_out = 1e-2;
-  return o;
+  return rigid_model_defaults(10.0, 1e-2);
 }
 
 }  // namespace

@@ -13,9 +13,7 @@
 namespace flexframe {
 
 ModelSpec pendulum_chain_spec() {
-  SolverOptions o;
-  o.t_end = 5.0;
-  o.dt_out = 1e-2;
+  const SolverOptions o = rigid_model_defaults(5.0, 1e-2);
   return {"PendulumChain",
           "n rigid links hinged end to end about z (n = 2: double pendulum)",
           {{"n", 3.0, "1", "number of links", ParamRange::count(1, 10000)},

@@ -38,6 +38,15 @@ void ParamValues::reject(const std::string& name, const std::string& rule) const
                        ")");
 }
 
+SolverOptions rigid_model_defaults(double t_end, double dt_out) {
+  SolverOptions o;
+  o.t_end = t_end;
+  o.dt_out = dt_out;
+  o.rtol = 1e-9;
+  o.atol = 1e-2 * o.rtol;
+  return o;
+}
+
 const std::vector<ModelSpec>& models() {
   static const std::vector<ModelSpec> all = [] {
     std::vector<ModelSpec> m = {pendulum_spec(), reversed_pendulum_spec(), free_fall_spec(),

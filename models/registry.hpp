@@ -76,6 +76,15 @@ struct ModelSpec {
   std::function<void(Model&, const ParamValues&)> build;
 };
 
+/// Default solver options of a rigid model. The rule: rtol = 1e-9 and atol = 1e-2·rtol, i.e.
+/// states (lengths in m, angles in rad) are resolved relatively down to 1 cm or 0.01 rad and
+/// absolutely below. BDF's energy error grows like rtol (a 10 s pendulum run drifts about 25·rtol
+/// of m·g·L), so 1e-9 keeps every conservative rigid model's energy within 1e-6 of its scale over
+/// its default run, and a pendulum released at 179.9° below its 1.5e-5·m·g·L margin; a
+/// rigid model runs in milliseconds, so the accuracy is cheap
+/// (tests/models/default_tolerance_test.cpp).
+SolverOptions rigid_model_defaults(double t_end, double dt_out);
+
 /// Every registered model, in the order `flexframe list` shows them.
 const std::vector<ModelSpec>& models();
 /// @throws ModelError naming the registered models if `name` is not one of them.

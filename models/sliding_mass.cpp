@@ -9,9 +9,7 @@
 namespace flexframe {
 
 ModelSpec sliding_mass_spec() {
-  SolverOptions o;
-  o.t_end = 0.5;
-  o.dt_out = 1e-3;
+  const SolverOptions o = rigid_model_defaults(0.5, 1e-3);
   return {"SlidingMass",
           "prismatic joint with prescribed 0.1·sin(2π·10·t) m carrying a mass",
           {{"A", 0.1, "m", "amplitude of the prescribed motion", ParamRange::between(-1e3, 1e3)},
