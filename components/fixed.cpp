@@ -16,6 +16,8 @@ Fixed::Fixed(const std::string& name, const Params& p) : ComponentBase(name), p_
 }
 
 void Fixed::declare(Declaration& d) {
+  require_finite(*this, "r", p_.r);
+  require_finite(*this, "T", p_.T);
   check_rotation(*this, p_.T);
   eq_ = declare_frame_equations(d, "kin");
 }

@@ -16,7 +16,9 @@ FrameEqs declare_frame_equations(Declaration& d, const std::string& prefix) {
 }
 
 void check_mass_properties(const Component& c, const MassProperties& p) {
-  require(p.m > 0.0, c, "m", "mass must be positive [kg]", p.m);
+  require(p.m > 0.0 && std::isfinite(p.m), c, "m", "mass must be positive and finite [kg]", p.m);
+  require_finite(c, "r_CM", p.r_CM);
+  require_finite(c, "I", p.I);
   const double asym = (p.I - p.I.transpose()).cwiseAbs().maxCoeff();
   require(asym <= 1e-12 * (1.0 + p.I.cwiseAbs().maxCoeff()), c, "I",
           "inertia tensor must be symmetric; largest asymmetry", asym);

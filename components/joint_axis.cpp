@@ -3,8 +3,10 @@
 namespace flexframe {
 
 AxisVars declare_axis(Declaration& d, const Component& c, const AxisParams& p, const AxisNames& n) {
-  require(p.c >= 0.0, c, "c", "spring stiffness must not be negative", p.c);
-  require(p.d >= 0.0, c, "d", "damping must not be negative", p.d);
+  require(p.c >= 0.0 && std::isfinite(p.c), c, "c", "spring stiffness must be finite and >= 0",
+          p.c);
+  require(p.d >= 0.0 && std::isfinite(p.d), c, "d", "damping must be finite and >= 0", p.d);
+  require(std::isfinite(p.rest), c, "rest", "spring rest position must be finite", p.rest);
   const bool free = !p.motion.has_value();
   require(free || !p.motion->jumps(), c, "axis.motion",
           "a prescribed coordinate cannot jump (a step has no finite velocity); use a ramp or a "

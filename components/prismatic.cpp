@@ -7,6 +7,7 @@ Prismatic::Prismatic(const std::string& name, const Params& p) : ComponentBase(n
 }
 
 void Prismatic::declare(Declaration& d) {
+  require_finite(*this, "n", p_.n);
   require(p_.n.norm() > 1e-12, *this, "n", "axis must be nonzero; |n| is", p_.n.norm());
   n_ = p_.n.normalized();
   e_ = declare_frame_equations(d, "kin");

@@ -35,6 +35,7 @@ BodyShape::BodyShape(const std::string& name, const Params& p) : ComponentBase(n
 }
 
 void BodyShape::declare(Declaration& d) {
+  require_finite(*this, "r_AB", p_.r_AB);
   check_mass_properties(*this, p_.mass);
   g_ = d.gravity();
   if (d.root()) root_ = declare_root(d, *this, p_.start);

@@ -1,5 +1,6 @@
 #include "core/component.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include "core/errors.hpp"
@@ -66,6 +67,8 @@ Var Declaration::variable(const std::string& name, const std::string& unit, doub
 
 int Declaration::add_variable(const std::string& name, const std::string& unit, double start,
                               bool differential) {
+  // every start value comes from a parameter: one check here covers them all
+  require(std::isfinite(start), c_, name, "start value must be finite", start);
   c_.vars_.push_back({name, unit, start, differential});
   return static_cast<int>(c_.frames_.size()) * FrameLayout::size +
          static_cast<int>(c_.vars_.size()) - 1;

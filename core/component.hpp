@@ -275,4 +275,18 @@ class ComponentBase : public Component {
 void require(bool ok, const Component& c, const std::string& param, const std::string& what,
              double value);
 
+/// Throws ParameterError "<component>.<param>[i,j]: must be finite (nan)" for the first entry of
+/// a vector or matrix parameter that is NaN or infinite.
+template <class Derived>
+void require_finite(const Component& c, const std::string& param,
+                    const Eigen::MatrixBase<Derived>& m) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      if (!std::isfinite(m(i, j)))
+        require(false, c,
+                param + "[" + std::to_string(i + 1) +
+                    (m.cols() > 1 ? "," + std::to_string(j + 1) : std::string()) + "]",
+                "must be finite", m(i, j));
+}
+
 }  // namespace flexframe

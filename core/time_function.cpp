@@ -4,20 +4,32 @@
 #include <sstream>
 
 #include "core/errors.hpp"
+#include "core/text.hpp"
 
 namespace flexframe {
 
 namespace {
 constexpr double kTwoPi = 6.283185307179586476925;
+
+/// Every number that defines a time function must be finite.
+void require_finite(const char* function,
+                    std::initializer_list<std::pair<const char*, double>> args) {
+  for (const auto& [name, v] : args)
+    if (!std::isfinite(v))
+      throw ParameterError(std::string(function) + "." + name + ": must be finite (" +
+                           exact_text(v) + ")");
 }
+}  // namespace
 
 TimeFunction TimeFunction::constant(double c) {
+  require_finite("constant", {{"value", c}});
   TimeFunction f;
   f.offset_ = c;
   return f;
 }
 
 TimeFunction TimeFunction::step(double height, double t0, double offset) {
+  require_finite("step", {{"height", height}, {"t0", t0}, {"offset", offset}});
   TimeFunction f;
   f.kind_ = Kind::kStep;
   f.a_ = height;
@@ -27,8 +39,10 @@ TimeFunction TimeFunction::step(double height, double t0, double offset) {
 }
 
 TimeFunction TimeFunction::ramp(double height, double duration, double t0, double offset) {
+  require_finite("ramp",
+                 {{"height", height}, {"duration", duration}, {"t0", t0}, {"offset", offset}});
   if (!(duration > 0.0))
-    throw ParameterError("ramp.duration: must be positive (" + std::to_string(duration) + ")");
+    throw ParameterError("ramp.duration: must be positive (" + exact_text(duration) + ")");
   TimeFunction f;
   f.kind_ = Kind::kRamp;
   f.a_ = height;
@@ -40,6 +54,9 @@ TimeFunction TimeFunction::ramp(double height, double duration, double t0, doubl
 
 TimeFunction TimeFunction::sine(double amplitude, double freq, double phase, double offset,
                                 double t0) {
+  require_finite(
+      "sine",
+      {{"amplitude", amplitude}, {"freq", freq}, {"phase", phase}, {"offset", offset}, {"t0", t0}});
   TimeFunction f;
   f.kind_ = Kind::kSine;
   f.a_ = amplitude;
