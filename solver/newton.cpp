@@ -376,7 +376,9 @@ StaticResult solve_static(const Dae& dae, const StaticOptions& o, std::vector<do
   std::ostringstream s;
   s << "static solve did not converge after " << result.pseudo_steps
     << " pseudo-time steps: " << last_failure
-    << "; largest residuals: " << detail::largest(dae.equation_names(), r, 5);
+    << "; largest residuals: " << detail::largest(dae.equation_names(), r, 5)
+    << "; if a body is free to fall or drift (a root, an unrestrained joint), the model has no "
+       "static equilibrium: hold it by a joint, a spring or a support";
   throw SolverError(s.str());
 }
 

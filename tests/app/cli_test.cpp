@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/csv_writer.hpp"
+#include "tests/app/cli_support.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {
@@ -15,25 +16,11 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-struct Output {
-  int status;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Output = test::CliOutput;
+using test::slurp;
 
 Output flexframe(const std::string& args) {
-  const std::string base = ::testing::TempDir() + "cli_" +
-                           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  const std::string cmd =
-      std::string(FLEXFRAME_EXE) + " " + args + " >" + base + ".out 2>" + base + ".err";
-  const int status = std::system(cmd.c_str());
-  return {WEXITSTATUS(status), slurp(base + ".out"), slurp(base + ".err")};
+  return test::run_cli(args);
 }
 
 /// Columns `names` of a CSV file, and its time column.

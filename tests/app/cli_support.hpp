@@ -1,0 +1,46 @@
+// tests/app/cli_support.hpp — runs the `flexframe` executable (FLEXFRAME_EXE, set by CMake) as a
+// user would, bounded in time, and captures its exit status and output.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace flexframe::test {
+
+struct CliOutput {
+  int status;  ///< exit status; 124 when `timeout` ended the run, 128 + n for signal n
+  std::string out, err;
+};
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A scratch path unique to the running test: TempDir/<suite>_<test><suffix>.
+inline std::string scratch(const std::string& suffix) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+  for (char& c : name)
+    if (c == '/') c = '_';
+  return ::testing::TempDir() + name + suffix;
+}
+
+/// `flexframe <args>` through the shell, ended after `seconds` (coreutils timeout).
+inline CliOutput run_cli(const std::string& args, int seconds = 120) {
+  const std::string base = scratch("");
+  const std::string cmd = "timeout " + std::to_string(seconds) + " " + FLEXFRAME_EXE + " " + args +
+                          " >" + base + ".out 2>" + base + ".err";
+  const int status = std::system(cmd.c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return {code, slurp(base + ".out"), slurp(base + ".err")};
+}
+
+}  // namespace flexframe::test
