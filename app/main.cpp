@@ -256,7 +256,8 @@ int run(const RunArgs& a) {
   } catch (const ff::SolverError&) {
     // the writer's destructor closes the file: it keeps every row, under a name that says so
     if (csv.rows() > 0)
-      std::cerr << "kept " << csv.rows() << " rows up to the failure in " << csv.writing_path()
+      std::cerr << "kept " << csv.rows() << (csv.rows() == 1 ? " row" : " rows")
+                << " up to the failure in " << csv.writing_path()
                 << (csv.writing_path() != path ? " (" + path + " is left as it was)" : "") << "\n";
     throw;
   }

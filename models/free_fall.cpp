@@ -28,6 +28,13 @@ ModelSpec free_fall_spec() {
            {"wz", 0.5, "rad/s", "initial spin about frame_a z", kSpin}},
           o,
           [](Model& m, const ParamValues& p) {
+            // principal moments of a real body: each is at most the sum of the other two
+            const double I[3] = {p("Ixx"), p("Iyy"), p("Izz")};
+            const char* names[3] = {"Ixx", "Iyy", "Izz"};
+            for (int k = 0; k < 3; ++k)
+              if (I[k] > (I[(k + 1) % 3] + I[(k + 2) % 3]) * (1.0 + 1e-12))
+                p.reject(names[k], std::string("must not exceed ") + names[(k + 1) % 3] + " + " +
+                                       names[(k + 2) % 3] + " (a real body's principal moments)");
             m.add<World>("world");
             RigidBody::Params b;
             b.mass.m = p("m");

@@ -264,13 +264,14 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
       throw Interrupted(s.str());
     }
     std::ostringstream s;
-    s << "IDA failed at t = " << t_fail << " s (step " << h << " s) with " << flag_name(code)
-      << " (" << code << ")";
     if (code == IDA_TOO_MUCH_WORK) {  // IDA's per-call limit is what is left of the run's
-      s << ": the run has taken all of its max_steps = " << o.max_steps
+      s << "IDA stopped at t = " << t_fail << " s (step " << h
+        << " s): the run has taken all of its max_steps = " << o.max_steps
         << " steps (--max-steps); raise --max-steps, or loosen --rtol if the model is stiff";
       throw SolverError(s.str());
     }
+    s << "IDA failed at t = " << t_fail << " s (step " << h << " s) with " << flag_name(code)
+      << " (" << code << ")";
     if (!problem.error.empty()) s << ": " << problem.error;
     if (problem.nonfinite_equation >= 0)
       s << "; last non-finite residual: " << dae.equation_names()[problem.nonfinite_equation];
