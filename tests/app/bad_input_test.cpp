@@ -338,6 +338,18 @@ TEST(Results, AnInterruptedRunFlushesItsRowsAndExitsWith128PlusTheSignal) {
   }
 }
 
+// Runs under `ulimit -v`; AddressSanitizer reserves terabytes of address space for its shadow
+// memory, so the sanitizer run excludes tests named MemoryLimit (.ci/run).
+TEST(MemoryLimit, RunningOutOfMemoryNamesTheModelItsSizeAndTheLimit) {
+  // a thousand beams of a thousand elements: six million deformation coordinates cannot fit
+  // in 300 MB, however lean the assembly
+  const test::CliOutput o =
+      test::run_cli("structure BeamChain --set k=1000 --set nelm=1000", 120, "ulimit -v 300000; ");
+  EXPECT_EQ(o.status, 5) << o.err;
+  EXPECT_THAT(o.err, AllOf(HasSubstr("out of memory"), HasSubstr("BeamChain"), HasSubstr("k=1000"),
+                           HasSubstr("nelm=1000"), HasSubstr("GiB address space (ulimit -v)")));
+}
+
 // ---- the C++ API
 
 /// The message of the ParameterError or ModelError that `f` throws ("" if none).

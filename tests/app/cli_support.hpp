@@ -33,11 +33,13 @@ inline std::string scratch(const std::string& suffix) {
   return ::testing::TempDir() + name + suffix;
 }
 
-/// `flexframe <args>` through the shell, ended after `seconds` (coreutils timeout).
-inline CliOutput run_cli(const std::string& args, int seconds = 120) {
+/// `flexframe <args>` through the shell, ended after `seconds` (coreutils timeout); `prefix`
+/// runs in the same shell first (e.g. "ulimit -v 300000; ").
+inline CliOutput run_cli(const std::string& args, int seconds = 120,
+                         const std::string& prefix = "") {
   const std::string base = scratch("");
-  const std::string cmd = "timeout " + std::to_string(seconds) + " " + FLEXFRAME_EXE + " " + args +
-                          " >" + base + ".out 2>" + base + ".err";
+  const std::string cmd = prefix + "timeout " + std::to_string(seconds) + " " + FLEXFRAME_EXE +
+                          " " + args + " >" + base + ".out 2>" + base + ".err";
   const int status = std::system(cmd.c_str());
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return {code, slurp(base + ".out"), slurp(base + ".err")};
