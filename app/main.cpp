@@ -37,6 +37,17 @@ enum Exit : int {
   kOutOfMemory = 5,
 };
 
+/// The exit code for an error (docs/errors.md).
+int exit_code(const std::exception& e) {
+  if (dynamic_cast<const ff::SolverError*>(&e)) return kSolverFailure;
+  if (dynamic_cast<const ff::WriteError*>(&e) ||
+      dynamic_cast<const std::filesystem::filesystem_error*>(&e))
+    return kWriteFailure;
+  if (dynamic_cast<const ff::ParameterError*>(&e) || dynamic_cast<const ff::ModelError*>(&e))
+    return kInputError;
+  return kInternalError;
+}
+
 /// Set by the SIGINT/SIGTERM handler; the solver polls it and stops the run.
 volatile std::sig_atomic_t g_signal = 0;
 
@@ -428,28 +439,14 @@ int main(int argc, char** argv) {
   } catch (const ff::Interrupted& e) {
     std::cerr << "stopped: " << e.what() << " by signal " << g_signal << "\n";
     return 128 + (g_signal ? g_signal : SIGINT);
-  } catch (const ff::SolverError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kSolverFailure;
-  } catch (const ff::WriteError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kWriteFailure;
-  } catch (const std::filesystem::filesystem_error& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kWriteFailure;
-  } catch (const ff::ParameterError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kInputError;
-  } catch (const ff::ModelError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kInputError;
   } catch (const std::bad_alloc&) {
     std::cerr << "error: out of memory while " << g_stage << "; the limits are " << memory_limits()
               << "; make the model smaller (e.g. fewer elements)\n";
     return kOutOfMemory;
   } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
-    return kInternalError;
+    const int code = exit_code(e);
+    std::cerr << (code == kInternalError ? "internal error: " : "error: ") << e.what() << "\n";
+    return code;
   }
   return kDone;
 }
