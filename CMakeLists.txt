@@ -4,19 +4,21 @@ project(flexframe VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
-endif()
 option(FLEXFRAME_WERROR "Treat warnings as errors" ON)
 option(FLEXFRAME_TESTS "Build the tests" ON)
 option(FLEXFRAME_BENCH "Build the benchmarks" ON)
 option(FLEXFRAME_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# a sanitizer build brings its own flags (below) and keeps assertions: no default build type
+if(NOT CMAKE_BUILD_TYPE AND NOT FLEXFRAME_SANITIZE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
 
 add_compile_options(-Wall -Wextra)
 if(FLEXFRAME_SANITIZE)
-  # -O1 keeps the sanitized test suite fast enough for CI; every UBSan report is an error
+  # -O1 keeps the sanitized test suite fast enough for CI, -g1 gives reports their source lines
+  # at a fraction of -g's build time; every UBSan report is an error
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -O1)
+                      -fno-omit-frame-pointer -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(FLEXFRAME_WERROR)

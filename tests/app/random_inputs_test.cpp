@@ -5,8 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <fstream>
-#include <regex>
 
 #include "tests/app/cli_support.hpp"
 
@@ -19,6 +19,23 @@ std::vector<std::string> corpus() {
   for (std::string line; std::getline(in, line);)
     if (!line.empty() && line[0] != '#') lines.push_back(line);
   return lines;
+}
+
+/// Whether `message` names a model parameter ("Pendulum.L": a capitalised model name, a dot, a
+/// name), a command-line option ("--rtol"), a solver option ("solver.rtol", "static.time") or a
+/// misplaced subcommand.
+bool names_a_parameter(const std::string& message) {
+  for (const char* s : {"solver.", "static.", "not a subcommand"})
+    if (message.find(s) != std::string::npos) return true;
+  auto alpha = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; };
+  for (std::size_t i = 0; i + 2 < message.size(); ++i) {
+    if (message[i] == '-' && message[i + 1] == '-' && std::islower(message[i + 2])) return true;
+    if (message[i] != '.' || !alpha(message[i + 1])) continue;
+    std::size_t b = i;  // the word before the dot: a model name starts with a capital
+    while (b > 0 && alpha(message[b - 1])) --b;
+    if (b < i && std::isupper(static_cast<unsigned char>(message[b]))) return true;
+  }
+  return false;
 }
 
 class RandomInput : public ::testing::TestWithParam<std::string> {};
@@ -44,9 +61,7 @@ TEST_P(RandomInput, EndsCleanlyOrNamesWhatIsWrong) {
   if (o.status == 0) return;
   // the message names a model parameter (Model.name), a solver option (--rtol, solver.rtol,
   // static.time) or an unknown name it was given
-  static const std::regex names(R"((\b[A-Z][A-Za-z]+\.[A-Za-z_0-9]+\b)|(--[a-z])|(solver\.)|)"
-                                R"((static\.)|(not a subcommand))");
-  EXPECT_TRUE(std::regex_search(o.err, names)) << "the message names no parameter or option";
+  EXPECT_TRUE(names_a_parameter(o.err)) << "the message names no parameter or option";
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, RandomInput, ::testing::ValuesIn(corpus()),
