@@ -34,7 +34,7 @@ std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const Be
   } catch (const ParameterError& e) {
     throw ParameterError(owner + "." + e.what());
   }
-  data->C = damping.alpha1 * data->inv.mff + damping.alpha2 * data->inv.K;
+  data->C = damping.alpha1 * data->inv.mff + damping.alpha2 * data->inv.K;  // sparse: union pattern
   data->p0_b = Vec3d(b.L, 0.0, 0.0);
   const int last = data->inv.n - 6;  // node nelm + 1: u, v, w, θx, θy, θz
   data->u_b = {last, last + 1, last + 2};

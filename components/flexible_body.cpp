@@ -1,22 +1,30 @@
 #include "components/flexible_body.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "core/errors.hpp"
 
 namespace flexframe {
 
-SparseTriples SparseTriples::from(const Eigen::MatrixXd& m) {
-  SparseTriples s;
-  for (int c = 0; c < m.cols(); ++c)
-    for (int r = 0; r < m.rows(); ++r)
-      if (m(r, c) != 0.0) {
-        s.row.push_back(r);
-        s.col.push_back(c);
-        s.value.push_back(m(r, c));
-      }
-  return s;
+namespace {
+
+/// Largest |a_ij| (0 for a matrix without entries).
+double max_abs(const SparseMatrixd& a) {
+  double m = 0.0;
+  for (int c = 0; c < a.outerSize(); ++c)
+    for (SparseMatrixd::InnerIterator it(a, c); it; ++it) m = std::max(m, std::abs(it.value()));
+  return m;
 }
+
+/// Without exact zeros, compressed: the form multiply_add() reads.
+void tidy(SparseMatrixd& a) {
+  a.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
+  a.makeCompressed();
+}
+
+}  // namespace
 
 void FlexibleData::prepare(const std::string& owner) {
   const int n = inv.n;
@@ -27,7 +35,7 @@ void FlexibleData::prepare(const std::string& owner) {
   if (inv.Sbar.rows() != 3 || inv.Sbar.cols() != n) fail("Sbar must be 3 x N");
   if (inv.K.rows() != n || inv.K.cols() != n || inv.mff.rows() != n || inv.mff.cols() != n)
     fail("K and m_ff must be N x N");
-  if (C.size() == 0) C = Eigen::MatrixXd::Zero(n, n);
+  if (C.size() == 0) C = SparseMatrixd(n, n);
   if (inv.Gr.size() == 0) inv.Gr = Eigen::MatrixXd::Zero(3, n);
   if (inv.Gr.rows() != 3 || inv.Gr.cols() != n) fail("Gr must be 3 x N");
   if (C.rows() != n || C.cols() != n) fail("C must be N x N");
@@ -37,14 +45,14 @@ void FlexibleData::prepare(const std::string& owner) {
   for (int k = 0; k < 3; ++k)
     if (u_b[k] < 0 || u_b[k] >= n || theta_b[k] < 0 || theta_b[k] >= n)
       fail("frame_b's dof indices must lie in 0 .. N-1");
-  const double scale = 1.0 + inv.K.cwiseAbs().maxCoeff();
-  if ((inv.K - inv.K.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale)
+  const double scale = 1.0 + max_abs(inv.K);
+  if (max_abs(SparseMatrixd(inv.K - SparseMatrixd(inv.K.transpose()))) > 1e-12 * scale)
     fail("K must be symmetric");
   if (!(inv.m >= 0.0)) fail("mass must not be negative");
-  for (int k = 0; k < 9; ++k) Skl[k] = SparseTriples::from(inv.Skl[k]);
-  mff = SparseTriples::from(inv.mff);
-  K = SparseTriples::from(inv.K);
-  C_sparse = SparseTriples::from(C);
+  for (auto& s : inv.Skl) tidy(s);
+  tidy(inv.mff);
+  tidy(inv.K);
+  tidy(C);
 }
 
 FlexibleBody::FlexibleBody(const std::string& name, const Params& p) : ComponentBase(name), p_(p) {

@@ -31,28 +31,26 @@
 
 namespace flexframe {
 
-/// A sparse matrix as (row, column, value) triples, for allocation-free products in residuals.
-struct SparseTriples {
-  std::vector<int> row, col;
-  std::vector<double> value;
-  static SparseTriples from(const Eigen::MatrixXd& m);
-  /// y += A·x
-  template <class S>
-  void multiply_add(const S* x, S* y) const {
-    for (std::size_t k = 0; k < value.size(); ++k) y[row[k]] += value[k] * x[col[k]];
-  }
-};
+/// y += A·x for a compressed column-major A, without allocating (for the residuals). Each y_i
+/// receives its terms in increasing column order.
+template <class S>
+void multiply_add(const SparseMatrixd& A, const S* x, S* y) {
+  const double* value = A.valuePtr();
+  const int* row = A.innerIndexPtr();
+  const int* start = A.outerIndexPtr();
+  for (int c = 0; c < A.outerSize(); ++c)
+    for (int k = start[c]; k < start[c + 1]; ++k) y[row[k]] += value[k] * x[c];
+}
 
 /// Everything a FlexibleBody needs, shared between components that use the same data.
 struct FlexibleData {
   FlexibleInvariants inv;
-  Eigen::MatrixXd C;                    ///< damping of the deformation (N × N)
+  SparseMatrixd C;                      ///< damping of the deformation (N × N; empty = none)
   Vec3d p0_b = Vec3d::Zero();           ///< frame_b's origin in frame_a, undeformed [m]
   std::array<int, 3> u_b{}, theta_b{};  ///< dof indices of frame_b's translation and rotation
-  /// Sparse forms of the invariants, filled by prepare().
-  std::array<SparseTriples, 9> Skl;
-  SparseTriples mff, K, C_sparse;
-  /// Checks sizes and symmetry, builds the sparse forms. @throws ParameterError naming `owner`.
+  /// Checks sizes and symmetry; drops exact zeros from the sparse matrices (they would count as
+  /// structural dependencies) and compresses them for multiply_add.
+  /// @throws ParameterError naming `owner`.
   void prepare(const std::string& owner);
 };
 
@@ -129,8 +127,8 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
     qdd[i] = x.der(Var{qd_.local + i});
   }
   for (int k = 0; k < 9; ++k) {
-    D.Skl[k].multiply_add(q, w + k * n);
-    D.Skl[k].multiply_add(qd, v + k * n);
+    multiply_add(I.Skl[k], q, w + k * n);
+    multiply_add(I.Skl[k], qd, v + k * n);
   }
   auto dot = [n](const Eigen::RowVectorXd& a, const S* b) {
     S s(0.0);
@@ -229,9 +227,9 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
       }
     res[i] = e;
   }
-  D.mff.multiply_add(qdd, res);
-  D.K.multiply_add(q, res);
-  D.C_sparse.multiply_add(qd, res);
+  multiply_add(I.mff, qdd, res);
+  multiply_add(I.K, q, res);
+  multiply_add(D.C, qd, res);
   // frame_b's load resolved in frame_a (thesis (42)): exact virtual work for the force; for the
   // torque exact to first order in θ, so that a load fixed in frame_a gives the linear statics
   for (int k = 0; k < 3; ++k) {

@@ -17,10 +17,11 @@ std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, co
     throw ParameterError(owner + "." + e.what());
   }
   const int n = full.n, ni = n - 6;  // interior dofs first, frame_b's six last
-  Eigen::MatrixXd Kc = full.K.bottomRightCorner(6, 6);
+  const Eigen::MatrixXd K(full.K);
+  Eigen::MatrixXd Kc = K.bottomRightCorner(6, 6);
   if (ni > 0) {
-    const Eigen::MatrixXd Kii = full.K.topLeftCorner(ni, ni);
-    const Eigen::MatrixXd Kib = full.K.topRightCorner(ni, 6);
+    const Eigen::MatrixXd Kii = K.topLeftCorner(ni, ni);
+    const Eigen::MatrixXd Kib = K.topRightCorner(ni, 6);
     Kc -= Kib.transpose() * Eigen::LDLT<Eigen::MatrixXd>(Kii).solve(Kib);
   }
   Kc = 0.5 * (Kc + Kc.transpose());
@@ -30,11 +31,11 @@ std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, co
   inv.m = 0.0;  // massless
   for (auto& r : inv.US) r = Eigen::RowVectorXd::Zero(6);
   inv.Sbar = Eigen::MatrixXd::Zero(3, 6);
-  for (auto& s : inv.Skl) s = Eigen::MatrixXd::Zero(6, 6);
-  inv.mff = Eigen::MatrixXd::Zero(6, 6);
+  for (auto& s : inv.Skl) s = SparseMatrixd(6, 6);
+  inv.mff = SparseMatrixd(6, 6);
   inv.Gr = Eigen::MatrixXd::Zero(3, 6);
-  inv.K = Kc;
-  data->C = alpha2 * Kc;
+  inv.K = sparse_from_dense(Kc);
+  data->C = sparse_from_dense(alpha2 * Kc);
   data->p0_b = Vec3d(b.L, 0.0, 0.0);
   data->u_b = {0, 1, 2};
   data->theta_b = {3, 4, 5};

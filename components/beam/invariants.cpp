@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 #include "core/errors.hpp"
 
@@ -33,17 +34,32 @@ void check(const BeamSpec& b) {
   if (b.nelm < 1 || b.nelm > 10000) fail("nelm", b.nelm);
 }
 
-FlexibleInvariants zero(int n) {
-  FlexibleInvariants inv;
-  inv.n = n;
-  for (auto& r : inv.US) r = Eigen::RowVectorXd::Zero(n);
-  inv.Sbar = Eigen::MatrixXd::Zero(3, n);
-  for (auto& s : inv.Skl) s = Eigen::MatrixXd::Zero(n, n);
-  inv.mff = Eigen::MatrixXd::Zero(n, n);
-  inv.K = Eigen::MatrixXd::Zero(n, n);
-  inv.Gr = Eigen::MatrixXd::Zero(3, n);
-  return inv;
-}
+/// Collects the entries of one N × N matrix, element by element, for setFromTriplets.
+class TripletSink {
+ public:
+  /// Adds block `e` of an element whose dofs are o .. o + 11 of the unreduced beam; the first
+  /// `removed` dofs (frame_a's node, clamped to the reference frame) are dropped.
+  void add(const BeamElementInvariants::Mat12& e, int o, int removed) {
+    for (int c = 0; c < 12; ++c)
+      for (int r = 0; r < 12; ++r)
+        if (e(r, c) != 0.0 && o + r >= removed && o + c >= removed)
+          t_.emplace_back(o + r - removed, o + c - removed, e(r, c));
+  }
+  void reserve(std::size_t n) { t_.reserve(n); }
+  /// The sum of the added blocks. Duplicates are summed in the order they were added (element
+  /// 1 first), as the dense assembly did; entries that cancel to exactly zero are dropped.
+  SparseMatrixd matrix(int n) {
+    SparseMatrixd m(n, n);
+    m.setFromTriplets(t_.begin(), t_.end());
+    m.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
+    m.makeCompressed();
+    t_.clear();
+    return m;
+  }
+
+ private:
+  std::vector<Eigen::Triplet<double>> t_;
+};
 
 }  // namespace
 
@@ -94,10 +110,16 @@ Eigen::Matrix<double, 12, 12> beam_element_stiffness(const BeamSpec& b, double l
   return K;
 }
 
-FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j) {
+SparseMatrixd sparse_from_dense(const Eigen::MatrixXd& m) {
+  SparseMatrixd s = m.sparseView(0.0, 0.0);  // keeps every entry that is not exactly zero
+  s.makeCompressed();
+  return s;
+}
+
+BeamElementInvariants beam_element_invariants(const BeamSpec& b, int j) {
   check(b);
   const double l = b.L / b.nelm;
-  FlexibleInvariants inv = zero(12);
+  BeamElementInvariants inv;
   for (int g = 0; g < 5; ++g) {
     const double xi = kGaussX[g];
     const double dm = b.rho * b.section.A * l * kGaussW[g];
@@ -128,38 +150,42 @@ FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j) {
 
 FlexibleInvariants beam_invariants(const BeamSpec& b) {
   check(b);
-  const int n_all = 6 * (b.nelm + 1), n = 6 * b.nelm;
-  FlexibleInvariants all = zero(n_all);
+  // tangent frame at frame_a: node 1 is clamped to the reference frame, its six dofs removed
+  constexpr int kRemoved = 6;
+  const int n = 6 * b.nelm;
+  FlexibleInvariants inv;
+  inv.n = n;
+  // the unreduced beam has 6·(nelm + 1) dofs; element j's are o .. o + 11, o = 6·(j − 1)
+  Eigen::MatrixXd Sbar = Eigen::MatrixXd::Zero(3, n + kRemoved);
+  Eigen::MatrixXd Gr = Eigen::MatrixXd::Zero(3, n + kRemoved);
+  std::array<Eigen::RowVectorXd, 9> US;
+  for (auto& r : US) r = Eigen::RowVectorXd::Zero(n + kRemoved);
+  std::array<TripletSink, 11> sinks;  // Skl[0..8], mff, K
+  for (auto& s : sinks) s.reserve(144 * static_cast<std::size_t>(b.nelm));
   for (int j = 1; j <= b.nelm; ++j) {
-    const FlexibleInvariants e = beam_element_invariants(b, j);
-    const int o = 6 * (j - 1);  // element dofs are global dofs o .. o + 11
-    all.m += e.m;
-    all.U += e.U;
-    all.Ukl += e.Ukl;
-    all.Sbar.middleCols(o, 12) += e.Sbar;
+    const BeamElementInvariants e = beam_element_invariants(b, j);
+    const int o = 6 * (j - 1);
+    inv.m += e.m;
+    inv.U += e.U;
+    inv.Ukl += e.Ukl;
+    Sbar.middleCols(o, 12) += e.Sbar;
     for (int k = 0; k < 9; ++k) {
-      all.US[k].segment(o, 12) += e.US[k];
-      all.Skl[k].block(o, o, 12, 12) += e.Skl[k];
+      US[k].segment(o, 12) += e.US[k];
+      sinks[k].add(e.Skl[k], o, kRemoved);
     }
-    all.K.block(o, o, 12, 12) += e.K;
-    all.mff.block(o, o, 12, 12) += e.mff;
-    all.Jr += e.Jr;
-    all.Gr.middleCols(o, 12) += e.Gr;
+    sinks[9].add(e.mff, o, kRemoved);
+    sinks[10].add(e.K, o, kRemoved);
+    inv.Jr += e.Jr;
+    Gr.middleCols(o, 12) += e.Gr;
   }
-  // tangent frame at frame_a: node 1 is clamped to the reference frame, its dofs removed
-  FlexibleInvariants inv = zero(n);
-  inv.m = all.m;
-  inv.U = all.U;
-  inv.Ukl = all.Ukl;
-  inv.Sbar = all.Sbar.rightCols(n);
+  inv.Sbar = Sbar.rightCols(n);
   for (int k = 0; k < 9; ++k) {
-    inv.US[k] = all.US[k].tail(n);
-    inv.Skl[k] = all.Skl[k].bottomRightCorner(n, n);
+    inv.US[k] = US[k].tail(n);
+    inv.Skl[k] = sinks[k].matrix(n);
   }
-  inv.mff = all.mff.bottomRightCorner(n, n);
-  inv.K = all.K.bottomRightCorner(n, n);
-  inv.Jr = all.Jr;
-  inv.Gr = all.Gr.rightCols(n);
+  inv.mff = sinks[9].matrix(n);
+  inv.K = sinks[10].matrix(n);
+  inv.Gr = Gr.rightCols(n);
   return inv;
 }
 

@@ -8,15 +8,27 @@
 //   S̄ = ∫ρ·S,  S̄_kl = ∫ρ·S_kᵀ·S_l,  m_ff = S̄_11 + S̄_22 + S̄_33,
 // with S_k the k-th row of S. Together with K and C they are the data of a FlexibleBody, so a body
 // whose invariants come from elsewhere (an FE model) can use the same component.
+//
+// The N × N invariants are sparse: a beam's are banded (each element couples its own 12 dofs), so
+// storing them dense would make memory quadratic in nelm (288 MB per matrix at nelm = 1000). A
+// small dense body (modal, FE) converts its matrices with sparse_from_dense().
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <array>
 
 #include "components/beam/cross_section.hpp"
 #include "core/math.hpp"
 
 namespace flexframe {
+
+/// Column-major compressed sparse matrix: the N × N invariants, K and C.
+using SparseMatrixd = Eigen::SparseMatrix<double>;
+
+/// The nonzero entries of `m` (exact zeros are left out, so that they create no structural
+/// dependency), compressed.
+SparseMatrixd sparse_from_dense(const Eigen::MatrixXd& m);
 
 struct FlexibleInvariants {
   int n = 0;                             ///< deformation coordinates N
@@ -25,8 +37,8 @@ struct FlexibleInvariants {
   Mat3d Ukl = Mat3d::Zero();             ///< ∫ρ·ū0_k·ū0_l [kg·m²]
   std::array<Eigen::RowVectorXd, 9> US;  ///< US[3k + l] = ∫ρ·ū0_k·S_l (1 × N)
   Eigen::MatrixXd Sbar;                  ///< ∫ρ·S (3 × N)
-  std::array<Eigen::MatrixXd, 9> Skl;    ///< Skl[3k + l] = ∫ρ·S_kᵀ·S_l (N × N)
-  Eigen::MatrixXd mff, K;                ///< mass and stiffness of the deformation (N × N)
+  std::array<SparseMatrixd, 9> Skl;      ///< Skl[3k + l] = ∫ρ·S_kᵀ·S_l (N × N)
+  SparseMatrixd mff, K;                  ///< mass and stiffness of the deformation (N × N)
   /// Rotary inertia that the point field ū0 + S·q does not carry (a beam's polar inertia J_x):
   /// T_extra = ½·ωᵀ·Jr·ω + ωᵀ·Gr·q̇ + ½·q̇ᵀ·Mr·q̇, ω in the reference frame; Mr is part of mff.
   Mat3d Jr = Mat3d::Zero();
@@ -54,12 +66,34 @@ Eigen::Matrix<double, 3, 12> beam_shape(double xi, double l);
 /// Element stiffness (thesis (51)) of an element of length l.
 Eigen::Matrix<double, 12, 12> beam_element_stiffness(const BeamSpec& b, double l);
 
+/// The invariants of one 12-dof beam element, dense and fixed-size (the members mean what those
+/// of FlexibleInvariants mean).
+struct BeamElementInvariants {
+  using Row12 = Eigen::Matrix<double, 1, 12>;
+  using Mat3x12 = Eigen::Matrix<double, 3, 12>;
+  using Mat12 = Eigen::Matrix<double, 12, 12>;
+  double m = 0.0;                                ///< [kg]
+  Vec3d U = Vec3d::Zero();                       ///< [kg·m]
+  Mat3d Ukl = Mat3d::Zero();                     ///< [kg·m²]
+  std::array<Row12, 9> US;                       ///< US[3k + l]
+  Mat3x12 Sbar = Mat3x12::Zero();                ///< 3 × 12
+  std::array<Mat12, 9> Skl;                      ///< Skl[3k + l]
+  Mat12 mff = Mat12::Zero(), K = Mat12::Zero();  ///< 12 × 12
+  Mat3d Jr = Mat3d::Zero();                      ///< [kg·m²]
+  Mat3x12 Gr = Mat3x12::Zero();                  ///< 3 × 12
+  BeamElementInvariants() {
+    US.fill(Row12::Zero());
+    Skl.fill(Mat12::Zero());
+  }
+};
+
 /// Invariants of element j (1-based) with its 12 dofs, by 5-point Gauss quadrature along the
 /// element (the integrands are polynomials of degree <= 6).
-FlexibleInvariants beam_element_invariants(const BeamSpec& b, int j);
+BeamElementInvariants beam_element_invariants(const BeamSpec& b, int j);
 
 /// Invariants of the whole beam with the tangent reference frame at frame_a: node 1's six dofs
 /// are removed, so N = 6·nelm; frame_b's dofs are the last six (u, v, w, θx, θy, θz).
+/// Memory and time are linear in nelm: the N × N matrices are assembled sparse.
 /// @throws ParameterError for non-positive dimensions or material constants.
 FlexibleInvariants beam_invariants(const BeamSpec& b);
 

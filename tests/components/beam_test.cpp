@@ -25,7 +25,7 @@ TEST(BeamInvariants, ElementIntegralsMatchAppendixB) {
   const BeamSpec b = thesis_beam();
   const double L = b.L, A = b.section.A, rho = b.rho, n = b.nelm;
   for (int j = 1; j <= b.nelm; ++j) {
-    const FlexibleInvariants e = beam_element_invariants(b, j);
+    const BeamElementInvariants e = beam_element_invariants(b, j);
     const double tol = 1e-12 * rho * A * L * L;
     // (55) S̄_j
     EXPECT_NEAR(e.Sbar(0, 0), rho * 0.5 * L * A / n, tol);
@@ -68,7 +68,7 @@ TEST(BeamInvariants, MassMatrixIsAppendixAWithTheTorsionalInertia) {
   set(7, 7, 156), set(7, 11, -22 * l), set(8, 8, 156), set(8, 10, 22 * l);
   set(10, 10, 4 * l * l), set(11, 11, 4 * l * l);
   M *= m / 420.0;
-  const FlexibleInvariants e = beam_element_invariants(b, 2);
+  const BeamElementInvariants e = beam_element_invariants(b, 2);
   EXPECT_LT((e.mff - M).cwiseAbs().maxCoeff(), 1e-12 * M.cwiseAbs().maxCoeff());
   // and the rigid inertia about the axis is the section's polar inertia J_x·L, coupled to the
   // torsion dofs as ∫J_x·N_θ (half an element's J_x·l at each interior node)
@@ -82,7 +82,8 @@ TEST(BeamInvariants, MassMatrixIsAppendixAWithTheTorsionalInertia) {
 /// Lowest generalised eigenvalues of (K, m_ff), as frequencies [rad/s].
 Eigen::VectorXd clamped_frequencies(const BeamSpec& b) {
   const FlexibleInvariants inv = beam_invariants(b);
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(inv.K, inv.mff);
+  const Eigen::MatrixXd K(inv.K), mff(inv.mff);  // small: nelm <= 40 here
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, mff);
   return es.eigenvalues().cwiseSqrt();
 }
 
