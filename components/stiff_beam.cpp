@@ -1,6 +1,6 @@
 #include "components/stiff_beam.hpp"
 
-#include <Eigen/Cholesky>
+#include <Eigen/SparseCholesky>
 
 #include "core/errors.hpp"
 
@@ -17,12 +17,18 @@ std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, co
     throw ParameterError(owner + "." + e.what());
   }
   const int n = full.n, ni = n - 6;  // interior dofs first, frame_b's six last
-  const Eigen::MatrixXd K(full.K);
-  Eigen::MatrixXd Kc = K.bottomRightCorner(6, 6);
+  // K* = K_bb − K_ibᵀ·K_ii⁻¹·K_ib. K_ii is banded (bandwidth 11) and positive definite (the
+  // beam is clamped at frame_a): LDLᵀ in the natural order fills nothing outside the band, so
+  // memory and time stay linear in nelm
+  Eigen::MatrixXd Kc = full.K.bottomRightCorner(6, 6);
   if (ni > 0) {
-    const Eigen::MatrixXd Kii = K.topLeftCorner(ni, ni);
-    const Eigen::MatrixXd Kib = K.topRightCorner(ni, 6);
-    Kc -= Kib.transpose() * Eigen::LDLT<Eigen::MatrixXd>(Kii).solve(Kib);
+    const SparseMatrixd Kii = full.K.topLeftCorner(ni, ni);
+    const Eigen::MatrixXd Kib = full.K.topRightCorner(ni, 6);
+    const Eigen::SimplicialLDLT<SparseMatrixd, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(Kii);
+    if (ldlt.info() != Eigen::Success)
+      throw ParameterError(owner + ".K: the interior stiffness is not positive definite (nelm " +
+                           std::to_string(b.nelm) + "); check E, G and the section");
+    Kc -= Kib.transpose() * ldlt.solve(Kib);
   }
   Kc = 0.5 * (Kc + Kc.transpose());
   auto data = std::make_shared<FlexibleData>();
