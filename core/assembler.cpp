@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <sstream>
@@ -124,26 +125,79 @@ struct Forest {
 }  // namespace
 
 void Assembler::colour_columns(Dae::Slot& slot) {
-  // greedy colouring of the column-intersection graph: two local variables conflict when one
-  // equation uses both
+  // Greedy colouring of the column-intersection graph, columns in index order: two local
+  // variables conflict when one equation uses both, and column j takes the smallest colour
+  // none of its conflicting, already coloured columns has.
+  //
+  // Walking every row of j and every column of those rows costs Σ_rows length², quadratic for
+  // a long row (a flexible body's balance equations use all N coordinates). So a row longer than
+  // `long_row` keeps the set of colours it holds as a bit set instead, and j's smallest free
+  // colour is found 64 colours at a time. Long rows number at most nnz / long_row, and a set
+  // needs at most n_local / 64 words, so with long_row >= n_local / 64 the sets take at most nnz
+  // words. The colours are the same as walking every row.
   const int n = static_cast<int>(slot.global.size());
-  std::vector<std::vector<int>> rows_of(n), cols_of(slot.component->n_equations());
+  const int m = slot.component->n_equations();
+  const int nnz = static_cast<int>(slot.jac.size());
+  // the pattern as compressed rows and compressed columns
+  std::vector<int> row_start(m + 1, 0), col_start(n + 1, 0);
   for (const auto& e : slot.jac) {
-    rows_of[e.local_var].push_back(e.local_eq);
-    cols_of[e.local_eq].push_back(e.local_var);
+    ++row_start[e.local_eq + 1];
+    ++col_start[e.local_var + 1];
   }
+  for (int i = 0; i < m; ++i) row_start[i + 1] += row_start[i];
+  for (int j = 0; j < n; ++j) col_start[j + 1] += col_start[j];
+  std::vector<int> cols_of(nnz), rows_of(nnz);
+  {
+    std::vector<int> next_row(row_start.begin(), row_start.end() - 1);
+    std::vector<int> next_col(col_start.begin(), col_start.end() - 1);
+    for (const auto& e : slot.jac) {
+      cols_of[next_row[e.local_eq]++] = e.local_var;
+      rows_of[next_col[e.local_var]++] = e.local_eq;
+    }
+  }
+  const int long_row = std::max(64, n / 64);
+  std::vector<int> set_of(m, -1);  // row -> its colour set, if the row is long
+  std::vector<std::vector<std::uint64_t>> colour_sets;
+  for (int i = 0; i < m; ++i)
+    if (row_start[i + 1] - row_start[i] > long_row) {
+      set_of[i] = static_cast<int>(colour_sets.size());
+      colour_sets.emplace_back();
+    }
+
   std::vector<int> colour(n, -1), taken_by(n + 1, -1);
+  std::vector<const std::vector<std::uint64_t>*> sets;  // the long rows of column j
   slot.n_colors = 0;
   for (int j = 0; j < n; ++j) {
-    if (rows_of[j].empty()) continue;
-    for (int row : rows_of[j])
-      for (int k : cols_of[row])
-        if (colour[k] >= 0) taken_by[colour[k]] = j;
-    int c = 0;
-    while (taken_by[c] == j) ++c;
+    if (col_start[j] == col_start[j + 1]) continue;
+    sets.clear();
+    for (int p = col_start[j]; p < col_start[j + 1]; ++p) {
+      const int row = rows_of[p];
+      if (set_of[row] >= 0) {
+        sets.push_back(&colour_sets[set_of[row]]);
+        continue;
+      }
+      for (int q = row_start[row]; q < row_start[row + 1]; ++q)
+        if (colour[cols_of[q]] >= 0) taken_by[colour[cols_of[q]]] = j;
+    }
+    int c = -1;
+    for (std::size_t w = 0; c < 0; ++w) {
+      std::uint64_t held = 0;  // colours 64·w .. 64·w + 63 held by a long row of j
+      for (const auto* set : sets)
+        if (w < set->size()) held |= (*set)[w];
+      for (std::uint64_t free = ~held; free != 0 && c < 0; free &= free - 1) {
+        const int candidate = 64 * static_cast<int>(w) + __builtin_ctzll(free);
+        if (taken_by[candidate] != j) c = candidate;
+      }
+    }
     colour[j] = c;
     slot.n_colors = std::max(slot.n_colors, c + 1);
     slot.seeds.emplace_back(c, j);
+    for (int p = col_start[j]; p < col_start[j + 1]; ++p)
+      if (set_of[rows_of[p]] >= 0) {
+        auto& set = colour_sets[set_of[rows_of[p]]];
+        if (set.size() <= static_cast<std::size_t>(c / 64)) set.resize(c / 64 + 1, 0);
+        set[c / 64] |= std::uint64_t{1} << (c % 64);
+      }
   }
   std::sort(slot.seeds.begin(), slot.seeds.end());
   for (auto& e : slot.jac) e.color = colour[e.local_var];
