@@ -130,7 +130,7 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
     multiply_add(I.Skl[k], q, w + k * n);
     multiply_add(I.Skl[k], qd, v + k * n);
   }
-  auto dot = [n](const Eigen::RowVectorXd& a, const S* b) {
+  auto dot = [n](const auto& a, const S* b) {  // a row read in place: Sbar.row(k) is not copied
     S s(0.0);
     for (int i = 0; i < n; ++i) s += a(i) * b[i];
     return s;

@@ -1,5 +1,8 @@
 // No heap allocation in the residual and Jacobian path: global operator new is replaced by a
-// counting one, and the count must not move while residual() and jacobian() run.
+// counting one, and the count must not move while residual() and jacobian() run. Eigen's dynamic
+// temporaries bypass operator new (they call malloc), so the test also links with
+// -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc (tests/CMakeLists.txt) and counts those calls
+// from flexframe's code.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -15,6 +18,24 @@ std::atomic<long> g_allocations{0};
 // GCC sees malloc in operator new and free in operator delete and warns of a mismatch that the
 // replacement makes deliberate.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+extern "C" {
+void* __real_malloc(std::size_t size);
+void* __real_calloc(std::size_t n, std::size_t size);
+void* __real_realloc(void* p, std::size_t size);
+void* __wrap_malloc(std::size_t size) {
+  ++g_allocations;
+  return __real_malloc(size);
+}
+void* __wrap_calloc(std::size_t n, std::size_t size) {
+  ++g_allocations;
+  return __real_calloc(n, size);
+}
+void* __wrap_realloc(void* p, std::size_t size) {
+  ++g_allocations;
+  return __real_realloc(p, size);
+}
+}
 
 void* operator new(std::size_t size) {
   ++g_allocations;
@@ -36,6 +57,14 @@ TEST(AllocationCounter, SeesAnAllocation) {
   auto* v = new std::vector<double>(100);
   EXPECT_GE(g_allocations.load() - before, 2);  // the vector and its buffer
   delete v;
+}
+
+TEST(AllocationCounter, SeesAnEigenTemporary) {
+  const Eigen::MatrixXd m = Eigen::MatrixXd::Ones(3, 100);
+  const long before = g_allocations.load();
+  const Eigen::RowVectorXd row = m.row(1);  // a dynamic copy: malloc, not operator new
+  EXPECT_GE(g_allocations.load() - before, 1);
+  EXPECT_EQ(row.size(), 100);
 }
 
 class AllocationFree : public ::testing::TestWithParam<const char*> {};
