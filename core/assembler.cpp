@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 #include "core/errors.hpp"
@@ -437,42 +438,62 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   for (Dae::Slot& slot : dae.slots_) {
     const Component& c = *slot.component;
     const int n = c.n_local(), m = c.n_equations();
-    std::vector<Dep> y(n), yp(n), r(m);
-    std::map<std::pair<int, int>, bool> entries;  // (local eq, local var) -> depends on y'
-    for (int pass = 0; pass < 2; ++pass) {
-      for (int c0 = 0; c0 < n; c0 += 64) {
-        const int c1 = std::min(n, c0 + 64);
-        for (int j = 0; j < n; ++j) {
-          y[j] = Dep(dae.start_[slot.global[j]]);
-          yp[j] = Dep(0.0);
-          if (j >= c0 && j < c1) (pass == 0 ? y[j] : yp[j]).t.seed(j - c0);
+    // one evaluation on a tape whose leaf j is y_j and leaf n + j is y'_j
+    DepTape tape(2 * n);
+    std::vector<Dep> y(n), yp(n), r(m, Dep(0.0));
+    for (int j = 0; j < n; ++j) {
+      y[j] = Dep(dae.start_[slot.global[j]], TapeTangent{&tape, j});
+      yp[j] = Dep(0.0, TapeTangent{&tape, n + j});
+    }
+    Eval<Dep> x(y.data(), yp.data(), 0.0);
+    Residual<Dep> res(r.data());
+    c.residual(x, res);
+    // A derivative the component did not declare differential is an error. Of several, name
+    // the first in the order (j / 64, i, j) in which the earlier pattern stage, which seeded 64
+    // variables at a time, met them: the message does not depend on how the pattern is found.
+    struct Misuse {
+      int chunk, eq, var;
+      bool operator<(const Misuse& o) const {
+        return std::tie(chunk, eq, var) < std::tie(o.chunk, o.eq, o.var);
+      }
+    };
+    bool misused = false;
+    Misuse first_misuse{};
+    std::vector<int> leaves;
+    int no_entry = -1;  // first equation that depends on no variable
+    for (int i = 0; i < m; ++i) {
+      leaves.clear();
+      tape.leaves(r[i].t.node, leaves);  // sorted: the y_j first, then the y'_j
+      const auto split = std::lower_bound(leaves.begin(), leaves.end(), n);
+      for (auto it = split; it != leaves.end(); ++it) {
+        const int j = *it - n;
+        const Misuse here{j / 64, i, j};
+        if (!slot.differential[j] && (!misused || here < first_misuse)) {
+          misused = true;
+          first_misuse = here;
         }
-        for (int i = 0; i < m; ++i) r[i] = Dep(0.0);
-        Eval<Dep> x(y.data(), yp.data(), 0.0);
-        Residual<Dep> res(r.data());
-        c.residual(x, res);
-        for (int i = 0; i < m; ++i)
-          for (int j = c0; j < c1; ++j)
-            if (r[i].t.depends_on(j - c0)) {
-              if (pass == 1 && !slot.differential[j])
-                throw ModelError(c.name() + "." + c.equation_name(i) + ": uses the derivative of " +
-                                 c.name() + "." + c.local_name(j) +
-                                 ", which the component did not declare differential");
-              entries[{i, j}] = entries[{i, j}] || pass == 1;
-            }
+      }
+      if (leaves.empty() && no_entry < 0) no_entry = i;
+      // merge the two sorted runs: (local eq i, local var j) and whether it uses y'_j
+      auto a = leaves.begin(), b = split;
+      while (a != split || b != leaves.end()) {
+        const int j = (b == leaves.end() || (a != split && *a <= *b - n)) ? *a : *b - n;
+        const bool on_y = a != split && *a == j;
+        const bool on_derivative = b != leaves.end() && *b - n == j;
+        if (on_y) ++a;
+        if (on_derivative) ++b;
+        incidence.equations[slot.eq_offset + i].push_back({slot.global[j], on_derivative});
+        slot.jac.push_back({i, j, -1, -1});
       }
     }
-    std::vector<bool> has_entry(m, false);
-    for (const auto& [key, on_derivative] : entries) {
-      has_entry[key.first] = true;
-      incidence.equations[slot.eq_offset + key.first].push_back(
-          {slot.global[key.second], on_derivative});
-      slot.jac.push_back({key.first, key.second, -1, -1});
-    }
-    for (int i = 0; i < m; ++i)
-      if (!has_entry[i])
-        throw ModelError(c.name() + "." + c.equation_name(i) +
-                         ": the equation depends on no variable");
+    if (misused)
+      throw ModelError(c.name() + "." + c.equation_name(first_misuse.eq) +
+                       ": uses the derivative of " + c.name() + "." +
+                       c.local_name(first_misuse.var) +
+                       ", which the component did not declare differential");
+    if (no_entry >= 0)
+      throw ModelError(c.name() + "." + c.equation_name(no_entry) +
+                       ": the equation depends on no variable");
   }
   for (const Dae::ConnectionSum& sum : dae.sums_)
     for (int k = 0; k < 6; ++k)

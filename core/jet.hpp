@@ -3,16 +3,22 @@
 // A component writes its residuals once, templated on the scalar S. Three scalars are used:
 //   double      values,
 //   Dual        value plus N directional derivatives (exact Jacobian columns, chunked),
-//   Dep         value plus a bit set of the local variables it depends on (incidence pattern).
+//   Dep         value plus the set of local variables it depends on (incidence pattern).
 // Dual and Dep share one implementation, Jet<Tangent>, that differs only in how tangents combine:
 // Dual forms the linear combination a·dx + b·dy, Dep takes the union of the dependency sets, so a
 // structural dependency survives even where its numerical coefficient happens to be zero.
+//
+// Dep records each union as a node of a DepTape instead of carrying the set: one evaluation of a
+// component's residual, O(operations) nodes, then each equation's variables are the leaves its
+// node reaches. (A bit set over the n local variables would cost n/64 evaluations of the whole
+// residual, or n/8 bytes per temporary: quadratic for a flexible body with thousands of dofs.)
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
+#include <vector>
 
 namespace flexframe {
 
@@ -35,19 +41,63 @@ struct DenseTangent {
   void seed(int i) { d[i] = 1.0; }
 };
 
-/// Structural tangent: the set of (up to 64) seeded directions a value depends on.
-template <int N>
-struct MaskTangent {
-  static_assert(N <= 64, "MaskTangent holds at most 64 directions");
-  static constexpr int size = N;
-  std::uint64_t bits = 0;
-
-  static MaskTangent combine(double, const MaskTangent& x, double, const MaskTangent& y) {
-    return MaskTangent{x.bits | y.bits};
+/// The record of one structural evaluation. Nodes 0 .. n_leaves − 1 are the seeded variables;
+/// each later node stands for the union of the dependency sets of two earlier nodes.
+class DepTape {
+ public:
+  explicit DepTape(int n_leaves) : n_leaves_(n_leaves) {}
+  int n_leaves() const { return n_leaves_; }
+  /// Number of nodes, leaves included.
+  int size() const { return n_leaves_ + static_cast<int>(parents_.size()); }
+  /// A new node for the union of nodes a and b.
+  int unite(int a, int b) {
+    parents_.push_back({a, b});
+    return size() - 1;
   }
-  static MaskTangent scale(double, const MaskTangent& x) { return x; }
-  void seed(int i) { bits |= std::uint64_t{1} << i; }
-  bool depends_on(int i) const { return (bits >> i) & 1U; }
+  /// Appends the leaves that `node` reaches to `out`, in increasing order (none for node −1).
+  /// Time proportional to the nodes reached.
+  void leaves(int node, std::vector<int>& out) {
+    if (node < 0) return;
+    const std::size_t first = out.size();
+    seen_.resize(size(), 0);
+    ++epoch_;
+    stack_.assign(1, node);
+    seen_[node] = epoch_;
+    while (!stack_.empty()) {
+      const int v = stack_.back();
+      stack_.pop_back();
+      if (v < n_leaves_) {
+        out.push_back(v);
+        continue;
+      }
+      for (int p : parents_[v - n_leaves_])
+        if (seen_[p] != epoch_) {
+          seen_[p] = epoch_;
+          stack_.push_back(p);
+        }
+    }
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+  }
+
+ private:
+  int n_leaves_;
+  std::vector<std::array<int, 2>> parents_;
+  std::vector<int> seen_, stack_;  // scratch of leaves(): node -> epoch of the last visit
+  int epoch_ = 0;
+};
+
+/// Structural tangent: a node of a DepTape (−1: depends on nothing, as a constant).
+struct TapeTangent {
+  static constexpr int size = 1;
+  DepTape* tape = nullptr;
+  int node = -1;
+
+  static TapeTangent combine(double, const TapeTangent& x, double, const TapeTangent& y) {
+    if (x.node < 0 || x.node == y.node) return y;  // ∅ ∪ Y = Y, X ∪ X = X
+    if (y.node < 0) return x;
+    return TapeTangent{x.tape, x.tape->unite(x.node, y.node)};
+  }
+  static TapeTangent scale(double, const TapeTangent& x) { return x; }
 };
 
 /// A value with its tangent. Comparisons look at the value only.
@@ -130,8 +180,8 @@ struct Jet {
 /// Exact directional derivatives, evaluated in chunks of this many directions.
 inline constexpr int kChunk = 16;
 using Dual = Jet<DenseTangent<kChunk>>;
-/// Structural dependencies, evaluated in chunks of 64 directions.
-using Dep = Jet<MaskTangent<64>>;
+/// Structural dependencies, recorded on a DepTape.
+using Dep = Jet<TapeTangent>;
 
 inline double value(double x) {
   return x;

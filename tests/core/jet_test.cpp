@@ -43,16 +43,35 @@ TEST(Jet, PowLogCosTanAndCompoundAssignment) {
   EXPECT_NEAR(g.t.d[3], expected, 1e-13);
 }
 
+/// The variables (tape leaves) a Dep depends on, in increasing order.
+std::vector<int> dependencies(DepTape& tape, const Dep& x) {
+  std::vector<int> out;
+  tape.leaves(x.t.node, out);
+  return out;
+}
+
 TEST(Jet, DepKeepsStructuralDependenceThroughZeroCoefficients) {
-  Dep x(0.0), y(2.0);
-  x.t.seed(0);
-  y.t.seed(1);
+  DepTape tape(2);
+  const Dep x(0.0, TapeTangent{&tape, 0}), y(2.0, TapeTangent{&tape, 1});
   const Dep p = x * y;  // ∂p/∂y = x = 0 numerically, yet p depends on y structurally
-  EXPECT_TRUE(p.t.depends_on(0));
-  EXPECT_TRUE(p.t.depends_on(1));
+  EXPECT_EQ(dependencies(tape, p), (std::vector<int>{0, 1}));
   const Dep s = sin(x) * 0.0 + 3.0;  // a zero factor does not remove the dependence either
-  EXPECT_TRUE(s.t.depends_on(0));
-  EXPECT_FALSE(s.t.depends_on(1));
+  EXPECT_EQ(dependencies(tape, s), std::vector<int>{0});
+  EXPECT_TRUE(dependencies(tape, Dep(3.0) * 2.0).empty());  // a constant depends on nothing
+}
+
+TEST(Jet, DepTapeRecordsOnlyNewUnionsAndReportsEachVariableOnce) {
+  // a chain of sums over n variables: one node per new union, each leaf reached once
+  const int n = 1000;
+  DepTape tape(n);
+  std::vector<Dep> v;
+  for (int j = 0; j < n; ++j) v.emplace_back(1.0, TapeTangent{&tape, j});
+  Dep s(0.0);
+  for (int j = 0; j < n; ++j) s += v[j] * v[j] + 1.0;  // x ∪ x and ∅ ∪ x add no node
+  EXPECT_EQ(tape.size(), n + (n - 1));
+  const std::vector<int> d = dependencies(tape, s + s);
+  ASSERT_EQ(static_cast<int>(d.size()), n);
+  for (int j = 0; j < n; ++j) EXPECT_EQ(d[j], j);
 }
 
 TEST(Jet, WorksInsideEigenExpressions) {
