@@ -20,8 +20,15 @@ struct Term {
   bool operator==(const Term& o) const { return variable == o.variable && order == o.order; }
 };
 
-void require(bool condition, const std::string& message) {
-  if (!condition) throw std::invalid_argument("flexframe::graph::" + message);
+void require(bool condition, const char* message) {
+  if (!condition) throw std::invalid_argument(std::string("flexframe::graph::") + message);
+}
+
+/// As above, with the message built by `what()` only on failure: these checks run once per
+/// incidence entry, and building their messages every time was most of the analysis' run time.
+template <class Message>
+void require(bool condition, const Message& what) {
+  if (!condition) throw std::invalid_argument("flexframe::graph::" + what());
 }
 
 /// Checks `in` and returns its dependencies as sorted, duplicate-free terms per equation.
@@ -35,9 +42,10 @@ std::vector<std::vector<Term>> normalised_terms(const Incidence& in) {
   std::vector<std::vector<Term>> terms(in.n_equations);
   for (int i = 0; i < in.n_equations; ++i) {
     for (const Incidence::Entry& e : in.equations[i]) {
-      require(e.variable >= 0 && e.variable < in.n_variables,
-              "analyse_index: equation " + std::to_string(i) + " uses variable " +
-                  std::to_string(e.variable) + ", out of range");
+      require(e.variable >= 0 && e.variable < in.n_variables, [&] {
+        return "analyse_index: equation " + std::to_string(i) + " uses variable " +
+               std::to_string(e.variable) + ", out of range";
+      });
       if (e.on_derivative) derivative_used[e.variable] = true;
       terms[i].push_back({e.variable, e.on_derivative ? 1 : 0});
     }
@@ -45,10 +53,11 @@ std::vector<std::vector<Term>> normalised_terms(const Incidence& in) {
     terms[i].erase(std::unique(terms[i].begin(), terms[i].end()), terms[i].end());
   }
   for (int j = 0; j < in.n_variables; ++j) {
-    require(derivative_used[j] == in.differential[j],
-            "analyse_index: variable " + std::to_string(j) +
-                (in.differential[j] ? " is marked differential but no equation uses its derivative"
-                                    : " is marked algebraic but an equation uses its derivative"));
+    require(derivative_used[j] == in.differential[j], [&] {
+      return "analyse_index: variable " + std::to_string(j) +
+             (in.differential[j] ? " is marked differential but no equation uses its derivative"
+                                 : " is marked algebraic but an equation uses its derivative");
+    });
   }
   return terms;
 }
@@ -196,8 +205,10 @@ Matching maximum_matching(const Adjacency& adjacency_of_rows, int n_cols) {
   require(n_cols >= 0, "maximum_matching: negative n_cols");
   for (int r = 0; r < n_rows; ++r) {
     for (int c : adjacency_of_rows[r]) {
-      require(c >= 0 && c < n_cols, "maximum_matching: row " + std::to_string(r) + " has column " +
-                                        std::to_string(c) + ", out of range");
+      require(c >= 0 && c < n_cols, [&] {
+        return "maximum_matching: row " + std::to_string(r) + " has column " + std::to_string(c) +
+               ", out of range";
+      });
     }
   }
   Matching m;
@@ -264,14 +275,18 @@ std::vector<std::vector<int>> blt(const Adjacency& adjacency_of_rows, const Matc
   const int n = static_cast<int>(adjacency_of_rows.size());
   require(static_cast<int>(m.row_to_col.size()) == n &&
               static_cast<int>(m.col_to_row.size()) == n && m.size == n,
-          "blt: the matching is not perfect for a square system of " + std::to_string(n));
+          [&] {
+            return "blt: the matching is not perfect for a square system of " + std::to_string(n);
+          });
   for (int i = 0; i < n; ++i) {
     const int c = m.row_to_col[i];
     require(c >= 0 && c < n && m.col_to_row[c] == i,
-            "blt: inconsistent matching at row " + std::to_string(i));
+            [&] { return "blt: inconsistent matching at row " + std::to_string(i); });
     for (int col : adjacency_of_rows[i]) {
-      require(col >= 0 && col < n, "blt: row " + std::to_string(i) + " has column " +
-                                       std::to_string(col) + ", out of range");
+      require(col >= 0 && col < n, [&] {
+        return "blt: row " + std::to_string(i) + " has column " + std::to_string(col) +
+               ", out of range";
+      });
     }
   }
   // Tarjan's algorithm with an explicit call stack. A component is emitted only after every
