@@ -30,9 +30,24 @@ flexframe_test(models sliding_mass)
 flexframe_test(models articulated)
 flexframe_test(models thesis)
 flexframe_test(models free_beam)
+flexframe_test(models memory_scaling)
+# counts live heap bytes: operator new is replaced in the test, the C allocator wrapped here
+target_link_options(memory_scaling_test PRIVATE
+  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free)
 flexframe_test(models thesis_report)
 flexframe_test(app cli)
 target_compile_definitions(cli_test PRIVATE FLEXFRAME_EXE="$<TARGET_FILE:flexframe>")
 add_dependencies(cli_test flexframe)
 add_test(NAME ReadmeExampleRuns COMMAND example_pendulum)
 set_tests_properties(ReadmeExampleRuns PROPERTIES LABELS app PASS_REGULAR_EXPRESSION "^0 0.5\n")
+# The command of issue 6, item 9 under a 256 MB address-space limit: it needs about 80 MB now,
+# and a single dense N x N matrix at nelm 1000 (N = 6000) is 288 MB, so any return of quadratic
+# memory fails with bad_alloc (the dense invariants needed 6.2 GB; they failed from nelm 300).
+# Labelled memory-limit: ulimit -v cannot hold the shadow memory of AddressSanitizer, so a
+# sanitizer build runs ctest -LE memory-limit (tests/models/memory_scaling_test.cpp checks the
+# same growth there, by counting heap bytes).
+add_test(NAME StructureAtNelm1000FitsIn256MB
+  COMMAND sh -c "ulimit -v 262144 && exec \"$1\" structure ForceXZTorqueXZ --set nelm=1000"
+          sh $<TARGET_FILE:flexframe>)
+set_tests_properties(StructureAtNelm1000FitsIn256MB PROPERTIES LABELS "app;memory-limit"
+  PASS_REGULAR_EXPRESSION "unknowns:  12114")
