@@ -54,6 +54,24 @@ void BM_Assemble(benchmark::State& state) {
 }
 BENCHMARK(BM_Assemble)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Complexity();
 
+/// Building and assembling ForceXZTorqueXZ against the number of beam elements: invariants,
+/// pattern, colouring and structure analysis, all linear in nelm.
+void BM_AssembleBeam(benchmark::State& state) {
+  const ModelSpec& spec = find_model("ForceXZTorqueXZ");
+  const ParamValues p = resolve_params(spec, {{"nelm", static_cast<double>(state.range(0))}});
+  for (auto _ : state) {
+    auto model = build_model(spec, p);
+    benchmark::DoNotOptimize(assemble(*model, spec.name).size());
+  }
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_AssembleBeam)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+
 /// Whole runs: 10 s of the 10° pendulum (the closing-note figure), 1 s of chains.
 void BM_SimulatePendulum(benchmark::State& state) {
   const ModelSpec& spec = find_model("Pendulum");
