@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 #include "core/errors.hpp"
@@ -124,26 +126,79 @@ struct Forest {
 }  // namespace
 
 void Assembler::colour_columns(Dae::Slot& slot) {
-  // greedy colouring of the column-intersection graph: two local variables conflict when one
-  // equation uses both
+  // Greedy colouring of the column-intersection graph, columns in index order: two local
+  // variables conflict when one equation uses both, and column j takes the smallest colour
+  // none of its conflicting, already coloured columns has.
+  //
+  // Walking every row of j and every column of those rows costs Σ_rows length², quadratic for
+  // a long row (a flexible body's balance equations use all N coordinates). So a row longer than
+  // `long_row` keeps the set of colours it holds as a bit set instead, and j's smallest free
+  // colour is found 64 colours at a time. Long rows number at most nnz / long_row, and a set
+  // needs at most n_local / 64 words, so with long_row >= n_local / 64 the sets take at most nnz
+  // words. The colours are the same as walking every row.
   const int n = static_cast<int>(slot.global.size());
-  std::vector<std::vector<int>> rows_of(n), cols_of(slot.component->n_equations());
+  const int m = slot.component->n_equations();
+  const int nnz = static_cast<int>(slot.jac.size());
+  // the pattern as compressed rows and compressed columns
+  std::vector<int> row_start(m + 1, 0), col_start(n + 1, 0);
   for (const auto& e : slot.jac) {
-    rows_of[e.local_var].push_back(e.local_eq);
-    cols_of[e.local_eq].push_back(e.local_var);
+    ++row_start[e.local_eq + 1];
+    ++col_start[e.local_var + 1];
   }
+  for (int i = 0; i < m; ++i) row_start[i + 1] += row_start[i];
+  for (int j = 0; j < n; ++j) col_start[j + 1] += col_start[j];
+  std::vector<int> cols_of(nnz), rows_of(nnz);
+  {
+    std::vector<int> next_row(row_start.begin(), row_start.end() - 1);
+    std::vector<int> next_col(col_start.begin(), col_start.end() - 1);
+    for (const auto& e : slot.jac) {
+      cols_of[next_row[e.local_eq]++] = e.local_var;
+      rows_of[next_col[e.local_var]++] = e.local_eq;
+    }
+  }
+  const int long_row = std::max(64, n / 64);
+  std::vector<int> set_of(m, -1);  // row -> its colour set, if the row is long
+  std::vector<std::vector<std::uint64_t>> colour_sets;
+  for (int i = 0; i < m; ++i)
+    if (row_start[i + 1] - row_start[i] > long_row) {
+      set_of[i] = static_cast<int>(colour_sets.size());
+      colour_sets.emplace_back();
+    }
+
   std::vector<int> colour(n, -1), taken_by(n + 1, -1);
+  std::vector<const std::vector<std::uint64_t>*> sets;  // the long rows of column j
   slot.n_colors = 0;
   for (int j = 0; j < n; ++j) {
-    if (rows_of[j].empty()) continue;
-    for (int row : rows_of[j])
-      for (int k : cols_of[row])
-        if (colour[k] >= 0) taken_by[colour[k]] = j;
-    int c = 0;
-    while (taken_by[c] == j) ++c;
+    if (col_start[j] == col_start[j + 1]) continue;
+    sets.clear();
+    for (int p = col_start[j]; p < col_start[j + 1]; ++p) {
+      const int row = rows_of[p];
+      if (set_of[row] >= 0) {
+        sets.push_back(&colour_sets[set_of[row]]);
+        continue;
+      }
+      for (int q = row_start[row]; q < row_start[row + 1]; ++q)
+        if (colour[cols_of[q]] >= 0) taken_by[colour[cols_of[q]]] = j;
+    }
+    int c = -1;
+    for (std::size_t w = 0; c < 0; ++w) {
+      std::uint64_t held = 0;  // colours 64·w .. 64·w + 63 held by a long row of j
+      for (const auto* set : sets)
+        if (w < set->size()) held |= (*set)[w];
+      for (std::uint64_t free = ~held; free != 0 && c < 0; free &= free - 1) {
+        const int candidate = 64 * static_cast<int>(w) + __builtin_ctzll(free);
+        if (taken_by[candidate] != j) c = candidate;
+      }
+    }
     colour[j] = c;
     slot.n_colors = std::max(slot.n_colors, c + 1);
     slot.seeds.emplace_back(c, j);
+    for (int p = col_start[j]; p < col_start[j + 1]; ++p)
+      if (set_of[rows_of[p]] >= 0) {
+        auto& set = colour_sets[set_of[rows_of[p]]];
+        if (set.size() <= static_cast<std::size_t>(c / 64)) set.resize(c / 64 + 1, 0);
+        set[c / 64] |= std::uint64_t{1} << (c % 64);
+      }
   }
   std::sort(slot.seeds.begin(), slot.seeds.end());
   for (auto& e : slot.jac) e.color = colour[e.local_var];
@@ -383,42 +438,62 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   for (Dae::Slot& slot : dae.slots_) {
     const Component& c = *slot.component;
     const int n = c.n_local(), m = c.n_equations();
-    std::vector<Dep> y(n), yp(n), r(m);
-    std::map<std::pair<int, int>, bool> entries;  // (local eq, local var) -> depends on y'
-    for (int pass = 0; pass < 2; ++pass) {
-      for (int c0 = 0; c0 < n; c0 += 64) {
-        const int c1 = std::min(n, c0 + 64);
-        for (int j = 0; j < n; ++j) {
-          y[j] = Dep(dae.start_[slot.global[j]]);
-          yp[j] = Dep(0.0);
-          if (j >= c0 && j < c1) (pass == 0 ? y[j] : yp[j]).t.seed(j - c0);
+    // one evaluation on a tape whose leaf j is y_j and leaf n + j is y'_j
+    DepTape tape(2 * n);
+    std::vector<Dep> y(n), yp(n), r(m, Dep(0.0));
+    for (int j = 0; j < n; ++j) {
+      y[j] = Dep(dae.start_[slot.global[j]], TapeTangent{&tape, j});
+      yp[j] = Dep(0.0, TapeTangent{&tape, n + j});
+    }
+    Eval<Dep> x(y.data(), yp.data(), 0.0);
+    Residual<Dep> res(r.data());
+    c.residual(x, res);
+    // A derivative the component did not declare differential is an error. Of several, name
+    // the first in the order (j / 64, i, j) in which the earlier pattern stage, which seeded 64
+    // variables at a time, met them: the message does not depend on how the pattern is found.
+    struct Misuse {
+      int chunk, eq, var;
+      bool operator<(const Misuse& o) const {
+        return std::tie(chunk, eq, var) < std::tie(o.chunk, o.eq, o.var);
+      }
+    };
+    bool misused = false;
+    Misuse first_misuse{};
+    std::vector<int> leaves;
+    int no_entry = -1;  // first equation that depends on no variable
+    for (int i = 0; i < m; ++i) {
+      leaves.clear();
+      tape.leaves(r[i].t.node, leaves);  // sorted: the y_j first, then the y'_j
+      const auto split = std::lower_bound(leaves.begin(), leaves.end(), n);
+      for (auto it = split; it != leaves.end(); ++it) {
+        const int j = *it - n;
+        const Misuse here{j / 64, i, j};
+        if (!slot.differential[j] && (!misused || here < first_misuse)) {
+          misused = true;
+          first_misuse = here;
         }
-        for (int i = 0; i < m; ++i) r[i] = Dep(0.0);
-        Eval<Dep> x(y.data(), yp.data(), 0.0);
-        Residual<Dep> res(r.data());
-        c.residual(x, res);
-        for (int i = 0; i < m; ++i)
-          for (int j = c0; j < c1; ++j)
-            if (r[i].t.depends_on(j - c0)) {
-              if (pass == 1 && !slot.differential[j])
-                throw ModelError(c.name() + "." + c.equation_name(i) + ": uses the derivative of " +
-                                 c.name() + "." + c.local_name(j) +
-                                 ", which the component did not declare differential");
-              entries[{i, j}] = entries[{i, j}] || pass == 1;
-            }
+      }
+      if (leaves.empty() && no_entry < 0) no_entry = i;
+      // merge the two sorted runs: (local eq i, local var j) and whether it uses y'_j
+      auto a = leaves.begin(), b = split;
+      while (a != split || b != leaves.end()) {
+        const int j = (b == leaves.end() || (a != split && *a <= *b - n)) ? *a : *b - n;
+        const bool on_y = a != split && *a == j;
+        const bool on_derivative = b != leaves.end() && *b - n == j;
+        if (on_y) ++a;
+        if (on_derivative) ++b;
+        incidence.equations[slot.eq_offset + i].push_back({slot.global[j], on_derivative});
+        slot.jac.push_back({i, j, -1, -1});
       }
     }
-    std::vector<bool> has_entry(m, false);
-    for (const auto& [key, on_derivative] : entries) {
-      has_entry[key.first] = true;
-      incidence.equations[slot.eq_offset + key.first].push_back(
-          {slot.global[key.second], on_derivative});
-      slot.jac.push_back({key.first, key.second, -1, -1});
-    }
-    for (int i = 0; i < m; ++i)
-      if (!has_entry[i])
-        throw ModelError(c.name() + "." + c.equation_name(i) +
-                         ": the equation depends on no variable");
+    if (misused)
+      throw ModelError(c.name() + "." + c.equation_name(first_misuse.eq) +
+                       ": uses the derivative of " + c.name() + "." +
+                       c.local_name(first_misuse.var) +
+                       ", which the component did not declare differential");
+    if (no_entry >= 0)
+      throw ModelError(c.name() + "." + c.equation_name(no_entry) +
+                       ": the equation depends on no variable");
   }
   for (const Dae::ConnectionSum& sum : dae.sums_)
     for (int k = 0; k < 6; ++k)

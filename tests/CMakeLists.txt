@@ -18,6 +18,8 @@ flexframe_test(core math)
 flexframe_test(core assembler)
 flexframe_test(core jacobian)
 flexframe_test(core allocation)
+# count malloc, calloc and realloc as well as operator new (Eigen's temporaries use malloc)
+target_link_options(allocation_test PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 flexframe_test(components kinematics)
 flexframe_test(components residuals)
 flexframe_test(components beam)
@@ -29,6 +31,10 @@ flexframe_test(models sliding_mass)
 flexframe_test(models articulated)
 flexframe_test(models thesis)
 flexframe_test(models free_beam)
+flexframe_test(models memory_scaling)
+# counts live heap bytes: operator new is replaced in the test, the C allocator wrapped here
+target_link_options(memory_scaling_test PRIVATE
+  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free)
 flexframe_test(models thesis_report)
 foreach(name cli bad_input random_inputs)
   flexframe_test(app ${name})
@@ -39,3 +45,14 @@ target_compile_definitions(random_inputs_test
   PRIVATE FLEXFRAME_RANDOM_INPUTS="${CMAKE_CURRENT_SOURCE_DIR}/app/data/random_inputs.txt")
 add_test(NAME ReadmeExampleRuns COMMAND example_pendulum)
 set_tests_properties(ReadmeExampleRuns PROPERTIES LABELS app PASS_REGULAR_EXPRESSION "^0 0.5\n")
+# The command of issue 6, item 9 under a 256 MB address-space limit: it needs about 80 MB now,
+# and a single dense N x N matrix at nelm 1000 (N = 6000) is 288 MB, so any return of quadratic
+# memory fails with bad_alloc (the dense invariants needed 6.2 GB; they failed from nelm 300).
+# Labelled memory-limit: ulimit -v cannot hold the shadow memory of AddressSanitizer, so a
+# sanitizer build runs ctest -LE memory-limit (tests/models/memory_scaling_test.cpp checks the
+# same growth there, by counting heap bytes).
+add_test(NAME StructureAtNelm1000FitsIn256MB
+  COMMAND sh -c "ulimit -v 262144 && exec \"$1\" structure ForceXZTorqueXZ --set nelm=1000"
+          sh $<TARGET_FILE:flexframe>)
+set_tests_properties(StructureAtNelm1000FitsIn256MB PROPERTIES LABELS "app;memory-limit"
+  PASS_REGULAR_EXPRESSION "unknowns:  12114")
