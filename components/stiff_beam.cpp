@@ -1,15 +1,17 @@
 #include "components/stiff_beam.hpp"
 
 #include <Eigen/SparseCholesky>
+#include <cmath>
 
 #include "core/errors.hpp"
+#include "core/text.hpp"
 
 namespace flexframe {
 
 std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, const BeamSpec& b,
                                                     double alpha2) {
-  if (!(alpha2 >= 0.0))
-    throw ParameterError(owner + ".alpha2: must not be negative (" + std::to_string(alpha2) + ")");
+  if (!(alpha2 >= 0.0) || !std::isfinite(alpha2))
+    throw ParameterError(owner + ".alpha2: must be finite and >= 0 (" + exact_text(alpha2) + ")");
   FlexibleInvariants full;
   try {
     full = beam_invariants(b);

@@ -16,6 +16,7 @@
 #include "components/prismatic.hpp"
 #include "components/revolute.hpp"
 #include "components/rigid_body.hpp"
+#include "components/stiff_beam.hpp"
 #include "core/assembler.hpp"
 #include "core/csv_writer.hpp"
 #include "core/errors.hpp"
@@ -429,6 +430,12 @@ TEST(Api, BeamParametersAreCheckedAndNamed) {
               AllOf(HasSubstr("beam.damping.alpha1"), HasSubstr("-1")));
   EXPECT_THAT(error_of([&] { beam([](DynBeam::Params& p) { p.damping.alpha2 = INFINITY; }); }),
               HasSubstr("beam.damping.alpha2"));
+  EXPECT_THAT(error_of([] {
+                StiffBeam::Params p;
+                p.alpha2 = INFINITY;
+                StiffBeam b("stiff", p);
+              }),
+              AllOf(HasSubstr("stiff.alpha2"), HasSubstr("inf")));
   EXPECT_THAT(error_of([] { RayleighDamping::from_ratio(NAN, 41.0, 700.0); }),
               AllOf(HasSubstr("damping.zeta"), HasSubstr("nan")));
   EXPECT_THAT(error_of([] { RayleighDamping::from_ratio(0.1, 41.0, 20.0); }),
