@@ -43,7 +43,7 @@ SolverOptions rigid_model_defaults(double t_end, double dt_out) {
   o.t_end = t_end;
   o.dt_out = dt_out;
   o.rtol = 1e-9;
-  o.atol = 1e-2 * o.rtol;
+  o.atol = 1e-11;  // 1e-2·rtol, written out so that `params` shows 1e-11
   return o;
 }
 
