@@ -231,8 +231,7 @@ ff::SolverOptions solver_options(const ff::ModelSpec& spec, const RunArgs& a) {
   if (!a.t_end.empty()) o.t_end = number_option("--t-end", a.t_end, seconds, positive_finite);
   if (!a.dt_out.empty()) o.dt_out = number_option("--dt-out", a.dt_out, seconds, positive_finite);
   if (!a.rtol.empty())
-    o.rtol = number_option("--rtol", a.rtol, "a number from 1e-14 to 0.1",
-                           [](double v) { return v >= 1e-14 && v <= 0.1; });
+    o.rtol = number_option("--rtol", a.rtol, "a positive finite number", positive_finite);
   if (!a.atol.empty())
     o.atol = number_option("--atol", a.atol, "a positive finite number", positive_finite);
   if (!a.max_step.empty())
@@ -242,7 +241,8 @@ ff::SolverOptions solver_options(const ff::ModelSpec& spec, const RunArgs& a) {
     o.max_steps = static_cast<long>(number_option("--max-steps", a.max_steps, count, whole_count));
   if (!a.max_rows.empty())
     o.max_outputs = static_cast<long>(number_option("--max-rows", a.max_rows, count, whole_count));
-  ff::check_solver_options(o);  // the rules that join options (t_end against the output rows)
+  // the ranges (rtol in [1e-14, 0.1]) and the rules that join options (the output rows)
+  ff::check_solver_options(o);
   return o;
 }
 
