@@ -22,8 +22,19 @@ RayleighDamping RayleighDamping::from_ratio(double zeta, double f1, double f2) {
   return d;
 }
 
+RayleighDamping RayleighDamping::material(double zeta, double f) {
+  if (!(zeta >= 0.0) || !std::isfinite(zeta))
+    throw ParameterError("damping.zeta: must be finite and >= 0 (" + exact_text(zeta) + ")");
+  if (!(f > 0.0) || !std::isfinite(f))
+    throw ParameterError("damping.f1: must be positive and finite [Hz] (" + exact_text(f) + ")");
+  RayleighDamping d;
+  d.alpha2 = zeta / (3.14159265358979323846 * f);  // ζ = α2·ω/2 at ω = 2π·f
+  return d;
+}
+
 std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const BeamSpec& b,
-                                              const RayleighDamping& damping) {
+                                              const RayleighDamping& damping,
+                                              bool exact_torque_port) {
   for (auto [name, v] : {std::pair{"alpha1", damping.alpha1}, {"alpha2", damping.alpha2}})
     if (!(v >= 0.0) || !std::isfinite(v))
       throw ParameterError(owner + ".damping." + name + ": must be finite and >= 0 (" +
@@ -39,13 +50,15 @@ std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const Be
   const int last = data->inv.n - 6;  // node nelm + 1: u, v, w, θx, θy, θz
   data->u_b = {last, last + 1, last + 2};
   data->theta_b = {last + 3, last + 4, last + 5};
+  data->exact_torque_port = exact_torque_port;
   data->prepare(owner);
   return data;
 }
 
 DynBeam::DynBeam(const std::string& name, const Params& p)
-    : FlexibleBody(name, FlexibleBody::Params{beam_data(name, p.beam, p.damping), p.q_start,
-                                              p.qd_start, p.start}),
+    : FlexibleBody(name,
+                   FlexibleBody::Params{beam_data(name, p.beam, p.damping, p.exact_torque_port),
+                                        p.q_start, p.qd_start, p.start}),
       beam_(p.beam) {}
 
 }  // namespace flexframe

@@ -3,8 +3,10 @@
 //
 // Frames: frame_a at x = 0 (the tangent reference frame: node 1 clamped to it), frame_b at x = L
 // (node nelm + 1). The beam axis is frame_a's x axis; h of a rectangle lies along y, w along z.
-// Parameters: L [m], nelm, E [Pa], G [Pa], rho [kg/m³], cross section, Rayleigh damping
-// C = α1·m_ff + α2·K given as (α1 [1/s], α2 [s]) or as (ζ, f1 [Hz], f2 [Hz]) (thesis (48), (50)).
+// Parameters: L [m], nelm, E [Pa], G [Pa], rho [kg/m³], cross section, damping
+// C = α1·m_ff + α2·K given as (α1 [1/s], α2 [s]), as strain-rate damping ζ at f [Hz]
+// (RayleighDamping::material, α1 = 0), or as the thesis's Rayleigh fit ζ at f1 and f2 [Hz]
+// (thesis (48), (50)).
 // Outputs: u_b[1..3] [m] and theta_b[1..3] [rad], frame_b's displacement and small rotation
 // relative to frame_a, resolved in frame_a.
 #pragma once
@@ -13,12 +15,23 @@
 
 namespace flexframe {
 
-/// Rayleigh damping C = α1·m_ff + α2·K.
+/// Damping of the deformation, C = α1·m_ff + α2·K.
+///
+/// α2·K alone is strain-rate (Kelvin–Voigt) damping, a property of the material: K·q̇ is the rate
+/// of the element strains, the same whichever end is frame_a and however the beam is cut into a
+/// chain (material()). α1·m_ff damps the velocities relative to frame_a, the beam's tangent frame:
+/// the same beam is then damped differently when it is clamped at frame_b instead of frame_a, or
+/// cut into pieces (each piece has its own frame_a). That is the thesis's Rayleigh damping
+/// (from_ratio()), kept for its test models.
 struct RayleighDamping {
-  double alpha1 = 0.0;  ///< mass-proportional [1/s]
-  double alpha2 = 0.0;  ///< stiffness-proportional [s]
+  double alpha1 = 0.0;  ///< mass-proportional [1/s], relative to frame_a
+  double alpha2 = 0.0;  ///< stiffness-proportional, strain-rate [s]
   /// Damping ratio ζ at both f1 and f2 [Hz] (thesis (50)): ζ = α1/(2ω) + α2·ω/2 at ω = 2π·f.
   static RayleighDamping from_ratio(double zeta, double f1, double f2);
+  /// Strain-rate damping with ratio ζ at f [Hz]: α1 = 0, α2 = 2ζ/ω (ζ grows like ω above f).
+  static RayleighDamping material(double zeta, double f);
+  /// Whether this damping is a material property (no term relative to frame_a).
+  bool is_material() const { return alpha1 == 0.0; }
 };
 
 class DynBeam : public FlexibleBody {
@@ -26,6 +39,9 @@ class DynBeam : public FlexibleBody {
   struct Params {
     BeamSpec beam;
     RayleighDamping damping;
+    /// frame_b's torque as the exact-power Q_θ = H(θ)ᵀ·t_b (true) or the thesis's T_relᵀ·t_b
+    /// (false; FlexibleData::exact_torque_port)
+    bool exact_torque_port = true;
     Eigen::VectorXd q_start, qd_start;  ///< initial deformation and rate, N = 6·nelm (or empty)
     RootStart start;                    ///< initial rigid state of frame_a, if the beam is a root
   };
@@ -39,6 +55,7 @@ class DynBeam : public FlexibleBody {
 
 /// The FlexibleData of a beam: invariants, damping, frame_b at the last node.
 std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const BeamSpec& b,
-                                              const RayleighDamping& damping);
+                                              const RayleighDamping& damping,
+                                              bool exact_torque_port = true);
 
 }  // namespace flexframe

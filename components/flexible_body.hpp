@@ -17,8 +17,10 @@
 // (f_a + T_relᵀ·f_b = ∫ρ·ā, t_a + T_relᵀ·t_b + p_b × T_relᵀ·f_b = ∫ρ·ū × ā). Frame_b's pose
 // uses the finite relative rotation T_rel = P_z(θ3)·P_y(θ2)·P_x(θ1) of the tip rotations, and its
 // flows enter the elastic equations resolved in frame_a with that same T_rel (thesis (42)):
-// Q_u = T_relᵀ·f_b is the exact virtual work of the force, Q_θ = T_relᵀ·t_b that of the torque to
-// first order in θ. A load fixed in frame_a then gives exactly the linear static solution.
+// Q_u = T_relᵀ·f_b is the exact virtual work of the force. The torque enters through the same map
+// that gives frame_b's angular velocity, ω_b = T_rel·ω + H(θ)·θ̇: Q_θ = H(θ)ᵀ·t_b, so the port's
+// power t_b·ω_b is exactly what the body receives. The thesis's Q_θ = T_relᵀ·t_b, this to first
+// order in θ, stays as an option (FlexibleData::exact_torque_port) for its test models.
 #pragma once
 
 #include <array>
@@ -48,6 +50,11 @@ struct FlexibleData {
   SparseMatrixd C;                      ///< damping of the deformation (N × N; empty = none)
   Vec3d p0_b = Vec3d::Zero();           ///< frame_b's origin in frame_a, undeformed [m]
   std::array<int, 3> u_b{}, theta_b{};  ///< dof indices of frame_b's translation and rotation
+  /// How frame_b's torque enters the elastic equations: true (the default) as Q_θ = H(θ)ᵀ·t_b,
+  /// the transpose of the map that gives frame_b's angular velocity (exact power); false as the
+  /// thesis's (42), Q_θ = T_relᵀ·t_b, exact to first order in θ, which gives the linear static
+  /// solution for a torque fixed in frame_a (what the thesis's Dymola and Abaqus tables show).
+  bool exact_torque_port = true;
   /// Checks sizes and symmetry; drops exact zeros from the sparse matrices (they would count as
   /// structural dependencies) and compresses them for multiply_add.
   /// @throws ParameterError naming `owner`.
@@ -175,7 +182,7 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   }
   const Vec3<S> p_b = D.p0_b.cast<S>() + u_t;
   // rotate by θ1 about x, then θ2 about the new y, then θ3 about the new z (three revolutes)
-  Mat3<S> T_rel = Mat3<S>::Identity();
+  Mat3<S> T_rel = Mat3<S>::Identity(), P_z = Mat3<S>::Identity();
   Vec3<S> w_b = om, z_b = zz;
   for (int k = 0; k < 3; ++k) {
     const Vec3d e = Vec3d::Unit(k);
@@ -184,7 +191,13 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
     z_b = P * z_b + e.cast<S>() * thdd(k) + w_in.cross(e.cast<S>()) * thd(k);
     w_b = w_in + e.cast<S>() * thd(k);
     T_rel = P * T_rel;
+    P_z = P;
   }
+  // ω_b = T_rel·ω + H·θ̇ in frame_b, with the Cardan columns H = [P_z·P_y·e_x, P_z·e_y, e_z]
+  Mat3<S> H;
+  H.col(0) = T_rel.col(0);  // P_z·P_y·P_x·e_x = P_z·P_y·e_x
+  H.col(1) = P_z.col(1);
+  H.col(2) = Vec3d::UnitZ().cast<S>();
   const Mat3<S> Rt_a = T_a.transpose();
   r.set(kin_b_.r_0, Vec3<S>(x.r_0(frame_b) - x.r_0(frame_a) - Rt_a * p_b));
   r.set(kin_b_.T, Mat3<S>(x.T(frame_b) - T_rel * T_a));
@@ -230,11 +243,12 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   multiply_add(I.mff, qdd, res);
   multiply_add(I.K, q, res);
   multiply_add(D.C, qd, res);
-  // frame_b's load resolved in frame_a (thesis (42)): exact virtual work for the force; for the
-  // torque exact to first order in θ, so that a load fixed in frame_a gives the linear statics
+  // frame_b's load as generalised forces, the transpose of the maps that give frame_b's velocity
+  // from q̇ (so the port's power is exact): Q_u = T_relᵀ·f_b (thesis (42)), Q_θ = Hᵀ·t_b
+  const Vec3<S> Q_theta = D.exact_torque_port ? Vec3<S>(H.transpose() * x.t(frame_b)) : t_b_a;
   for (int k = 0; k < 3; ++k) {
     res[D.u_b[k]] -= f_b_a(k);
-    res[D.theta_b[k]] -= t_b_a(k);
+    res[D.theta_b[k]] -= Q_theta(k);
   }
   for (int i = 0; i < n; ++i) {
     r(der_q_, i) = x.der(Var{q_.local + i}) - qd[i];  // der(q) = qd

@@ -20,7 +20,13 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::vector<ParamSpec> beam_params() {
+/// The beam models' parameters. `modern` chooses the defaults of `material_damping` and
+/// `exact_port`: 0 (the thesis's Rayleigh damping relative to frame_a and its torque port (42),
+/// which reproduce its linear Dymola and Abaqus tables) for the seven thesis tests and their
+/// Reversed variants, 1 (strain-rate damping, a property of the material, and the exact-power
+/// torque port) for every other beam model.
+std::vector<ParamSpec> beam_params(bool modern) {
+  const bool material_damping = modern;
   return {{"L", 1.0, "m", "beam length", ParamRange::between(1e-6, 1e3)},
           {"h", 0.05, "m", "section height (along y)", ParamRange::between(1e-6, 10.0)},
           {"w", 0.05, "m", "section width (along z)", ParamRange::between(1e-6, 10.0)},
@@ -28,16 +34,27 @@ std::vector<ParamSpec> beam_params() {
           {"G", 26e9, "Pa", "shear modulus", ParamRange::between(1.0, 1e13)},
           {"rho", 2700.0, "kg/m3", "density", ParamRange::between(1e-3, 1e5)},
           {"nelm", 5.0, "1", "number of beam elements", ParamRange::count(1, 1000)},
+          {"material_damping", material_damping ? 1.0 : 0.0, "1",
+           "1: strain-rate damping C = a2*K, zeta at f1 (a material property); 0: the thesis's "
+           "Rayleigh C = a1*m_ff + a2*K relative to frame_a, zeta at f1 and f2",
+           ParamRange::count(0, 1)},
+          {"exact_port", modern ? 1.0 : 0.0, "1",
+           "1: frame_b's torque enters as H(theta)^T*t_b, exact power; 0: as T_rel^T*t_b, the "
+           "thesis's (42), linear statics for loads fixed in frame_a",
+           ParamRange::count(0, 1)},
           // The thesis does not state its damping. One Rayleigh setting, ζ at the first bending
           // (41.13 Hz) and first torsion (712.8 Hz) modes of the clamped beam, was calibrated so
           // that ForceXZTorqueXZ's u_y(0.012 s) equals Dymola's 21.8086e-3 m (bisection on ζ at
           // rtol 1e-9; tests/models/thesis_report_test.cpp checks it). It is used unchanged in
-          // every model: the other first amplitudes are predictions.
-          {"zeta", 0.11771, "1", "Rayleigh damping ratio at f1 and f2 (0: undamped)",
+          // every model: the other first amplitudes are predictions. The material damping takes
+          // the same ζ at the first bending mode.
+          {"zeta", 0.11771, "1", "damping ratio at f1 (and f2 when material_damping = 0); 0: none",
            ParamRange::between(0.0, 10.0)},
-          {"f1", 41.13, "Hz", "lower frequency of the Rayleigh fit (first bending mode)",
+          {"f1", 41.13, "Hz", "frequency where the damping ratio is zeta (first bending mode)",
            ParamRange::positive(1e9)},
-          {"f2", 712.8, "Hz", "upper frequency of the Rayleigh fit (first torsion mode), > f1",
+          {"f2", 712.8, "Hz",
+           "second frequency of the Rayleigh fit, > f1 (first torsion mode; material_damping = 0 "
+           "only)",
            ParamRange::positive(1e9)},
           {"scale", 1.0, "1", "factor on every load (for the proportionality tests)",
            ParamRange::between(-1e3, 1e3)}};
@@ -51,9 +68,14 @@ DynBeam::Params beam_from(const ParamValues& p, double length_factor = 1.0, int 
   b.beam.G = p("G");
   b.beam.rho = p("rho");
   b.beam.section = CrossSection::rectangle(p("h"), p("w"));
-  if (!(p("f2") > p("f1")))
-    p.reject("f2", "must be greater than f1 = " + exact_text(p("f1")) + " Hz");
-  b.damping = RayleighDamping::from_ratio(p("zeta"), p("f1"), p("f2"));
+  b.exact_torque_port = p.count("exact_port") == 1;
+  if (p.count("material_damping") == 1) {
+    b.damping = RayleighDamping::material(p("zeta"), p("f1"));
+  } else {
+    if (!(p("f2") > p("f1")))
+      p.reject("f2", "must be greater than f1 = " + exact_text(p("f1")) + " Hz");
+    b.damping = RayleighDamping::from_ratio(p("zeta"), p("f1"), p("f2"));
+  }
   return b;
 }
 
@@ -152,7 +174,7 @@ ModelSpec loaded_spec(const std::string& name, const std::string& what, const Lo
                       bool reversed) {
   return {name + (reversed ? "Reversed" : ""),
           what + (reversed ? " (every connect reversed, components in reverse order)" : ""),
-          beam_params(), thesis_defaults(),
+          beam_params(false), thesis_defaults(),
           [c, reversed](Model& m, const ParamValues& p) { build_loaded(m, p, c, reversed); }};
 }
 
@@ -160,7 +182,7 @@ ModelSpec translation_spec(const std::string& name, const Vec3d& axis, bool reve
   return {name + (reversed ? "Reversed" : ""),
           "prismatic joint drives frame_a with 0.1·sin(2π·10·t) m along world " +
               name.substr(name.size() - 1) + (reversed ? " (reversed connects)" : ""),
-          beam_params(), thesis_defaults(), [axis, reversed](Model& m, const ParamValues& p) {
+          beam_params(false), thesis_defaults(), [axis, reversed](Model& m, const ParamValues& p) {
             build_translation(m, p, axis, reversed);
           }};
 }
@@ -198,7 +220,7 @@ std::vector<ModelSpec> thesis_specs() {
   s.push_back({"ForceXZTorqueXZFlipped",
                "ForceXZTorqueXZ with the beam turned round: frame_b clamped at the origin, the "
                "loads at frame_a at x = L",
-               beam_params(), thesis_defaults(), [](Model& m, const ParamValues& p) {
+               beam_params(true), thesis_defaults(), [](Model& m, const ParamValues& p) {
                  m.add<World>("world", World::Params{Vec3d::Zero()});
                  auto& clamp = m.add<Fixed>("clamp", Fixed::Params{Vec3d::Zero(), kTurned});
                  auto& beam = m.add<DynBeam>("beam", beam_from(p));
@@ -214,7 +236,7 @@ std::vector<ModelSpec> thesis_specs() {
 
   s.push_back({"TranslationYFlipped",
                "TranslationY with the prismatic joint driving frame_b; frame_a is free",
-               beam_params(), thesis_defaults(), [](Model& m, const ParamValues& p) {
+               beam_params(true), thesis_defaults(), [](Model& m, const ParamValues& p) {
                  auto& world = m.add<World>("world", World::Params{Vec3d::Zero()});
                  Prismatic::Params sp;
                  sp.n = Vec3d(0, 1, 0);
@@ -226,7 +248,7 @@ std::vector<ModelSpec> thesis_specs() {
                }});
 
   {
-    auto params = beam_params();
+    auto params = beam_params(true);
     for (auto& q : params) {
       if (q.name == "zeta") q.value = 0.0;  // undamped: energy must be conserved
       // every stiff mode is undamped and must be followed: two elements keep a 1 s run short
@@ -267,7 +289,7 @@ std::vector<ModelSpec> thesis_specs() {
   }
 
   {
-    auto params = beam_params();
+    auto params = beam_params(true);
     params.push_back({"k", 3.0, "1", "number of beams in the chain", ParamRange::count(1, 1000)});
     s.push_back({"BeamChain",
                  "k clamped beams of nelm elements each, end to end (total length L), "
@@ -294,7 +316,7 @@ std::vector<ModelSpec> thesis_specs() {
   }
 
   {
-    auto params = beam_params();
+    auto params = beam_params(true);
     for (auto& q : params)
       if (q.name == "nelm") q.value = 15.0;
     s.push_back({"Beam15", "one clamped beam of 15 elements with the ForceXZTorqueXZ loads", params,
@@ -306,7 +328,7 @@ std::vector<ModelSpec> thesis_specs() {
   s.push_back({"TwoBeamsAndBody",
                "the thesis's crash case: beam, rigid body, beam, clamped, under gravity and a "
                "tip load",
-               beam_params(), thesis_defaults(), [](Model& m, const ParamValues& p) {
+               beam_params(true), thesis_defaults(), [](Model& m, const ParamValues& p) {
                  m.add<World>("world");
                  auto& clamp = m.add<Fixed>("clamp");
                  auto& beam1 = m.add<DynBeam>("beam1", beam_from(p, 0.5));

@@ -31,7 +31,39 @@ struct Problem {
   const volatile std::sig_atomic_t* stop_request = nullptr;
   bool stopped = false;
   int nonfinite_equation = -1;  ///< the last equation whose residual was NaN or inf
+  // error weights (weights_cb)
+  double rtol = 0.0, atol = 0.0;
+  bool algebraic_error_test = false;
+  std::vector<double> nominal{};  ///< per algebraic unknown: the largest |y_i| seen so far
 };
+
+/// IDA's error weights, 1/(rtol·|y_i| + atol) for the states. An algebraic unknown (a node's
+/// acceleration, a cut flow) is weighted against its nominal size instead, the largest |y_i| the
+/// run has seen: 1/(rtol·max(|y_i|, nominal_i) + atol). It then takes part in the Newton
+/// convergence test with a real tolerance — with none (atol = 1e30) the corrector accepted
+/// unconverged accelerations and flows, and a beam spun up by a prescribed ramp failed with
+/// IDA_CONV_FAIL at h = 1e-10 — but not with a tolerance below what it can reach: an acceleration
+/// is y'-like (its Newton error is cj = 1/h times the states'), so at rest after a transient it
+/// cannot be resolved to atol, and a plain atol stopped the settled beams at tight tolerances.
+/// Modelica tools weigh by nominal values in the same way. IDASetSuppressAlg keeps the algebraic
+/// unknowns out of the local error test either way.
+int weights_cb(N_Vector yy, N_Vector ewt, void* user) {
+  auto* p = static_cast<Problem*>(user);
+  const double* y = N_VGetArrayPointer(yy);
+  double* w = N_VGetArrayPointer(ewt);
+  const std::vector<bool>& differential = p->dae->differential();
+  for (int i = 0; i < p->dae->size(); ++i) {
+    double size = std::abs(y[i]);
+    if (!differential[i] && !p->algebraic_error_test) {
+      p->nominal[i] = std::max(p->nominal[i], size);
+      size = p->nominal[i];
+    }
+    const double tol = p->rtol * size + p->atol;
+    if (!(tol > 0.0) || !std::isfinite(tol)) return -1;
+    w[i] = 1.0 / tol;
+  }
+  return 0;
+}
 
 int residual_cb(realtype t, N_Vector yy, N_Vector yp, N_Vector rr, void* user) {
   auto* p = static_cast<Problem*>(user);
@@ -202,14 +234,11 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
   int flag = IDAInit(ida, residual_cb, o.t_start, y.get(), yp.get());
   flag |= IDASetUserData(ida, &problem);
   flag |= IDASetErrHandlerFn(ida, error_cb, &problem);
-  // With the algebraic unknowns out of the error test, their weight in the Newton convergence
-  // test goes too: accelerations and flows are y'-like (they scale with cj = 1/h times the
-  // rounding of the states), so testing them stalls the corrector as h shrinks. IDA's Newton then
-  // converges on the states; the algebraic values are made exact by the output projection.
-  Vector atol(N_VNew_Serial(n, ctx.get()));
-  for (int i = 0; i < n; ++i)
-    NV_Ith_S(atol.get(), i) = dae.differential()[i] || o.algebraic_error_test ? o.atol : 1e30;
-  flag |= IDASVtolerances(ida, o.rtol, atol.get());
+  problem.rtol = o.rtol;
+  problem.atol = o.atol;
+  problem.algebraic_error_test = o.algebraic_error_test;
+  problem.nominal.assign(n, 0.0);
+  flag |= IDAWFtolerances(ida, weights_cb);
   flag |= IDASetLinearSolver(ida, ls.get(), J.get());
   flag |= IDASetJacFn(ida, jacobian_cb);
   flag |= IDASetId(ida, id.get());

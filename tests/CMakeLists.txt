@@ -36,6 +36,7 @@ flexframe_test(models memory_scaling)
 target_link_options(memory_scaling_test PRIVATE
   -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free)
 flexframe_test(models thesis_report)
+flexframe_test(models solver_robustness)
 foreach(name cli bad_input random_inputs)
   flexframe_test(app ${name})
   target_compile_definitions(${name}_test PRIVATE FLEXFRAME_EXE="$<TARGET_FILE:flexframe>")

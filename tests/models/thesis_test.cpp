@@ -114,6 +114,55 @@ TEST(BeamChain, ThreeByFiveEqualsFifteenElementsUpToSecondOrderGeometry) {
   EXPECT_NEAR(d4 / d5, 10.0, 0.5);
 }
 
+/// Largest distance between the tip histories of two models over 1 s, relative to the largest
+/// tip displacement: the whole damped history, not only the statics.
+double tip_history_mismatch(const std::string& model_a, const test::Params& params_a,
+                            const std::string& tip_a, const std::string& model_b,
+                            const test::Params& params_b, const std::string& tip_b) {
+  auto a = test::assemble_named(model_a, params_a), b = test::assemble_named(model_b, params_b);
+  SolverOptions o = find_model(model_a).defaults;
+  o.rtol = 1e-9;
+  const auto ta = test::simulate_into_memory(a.dae, o), tb = test::simulate_into_memory(b.dae, o);
+  EXPECT_EQ(ta.t.size(), tb.t.size());
+  const Vec3d tip(1.0, 0.0, 0.0);
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t k = 0; k < std::min(ta.t.size(), tb.t.size()); ++k) {
+    const Vec3d ua = position(a, ta.y[k], tip_a) - tip, ub = position(b, tb.y[k], tip_b) - tip;
+    worst = std::max(worst, (ua - ub).norm());
+    peak = std::max(peak, ua.norm());
+  }
+  return worst / peak;
+}
+
+// The figures: with the thesis's Rayleigh damping (relative to frame_a) the chain's tip
+// was 0.24 to 1.31 of the single beam's and the flipped beam's history 25 % off. With strain-rate
+// damping the chain and the flipped beam are the same material, damped the same way: what is left
+// is the second-order geometry of the separate floating frames (9.6e-5 of the peak for the flipped
+// beam at this load, below the 1e-3 bound with a factor of 10).
+TEST(MaterialDamping, ChainOfThreeEqualsOneBeamOverTheWholeDampedHistory) {
+  const test::Params p{{"material_damping", 1.0}, {"scale", 1e-4}};
+  test::Params chain = p;
+  chain.push_back({"k", 3.0});
+  EXPECT_LT(tip_history_mismatch("Beam15", p, "beam.frame_b", "BeamChain", chain, "beam3.frame_b"),
+            1e-3);
+}
+
+TEST(MaterialDamping, FlippedBeamEqualsTheForwardOneOverTheWholeDampedHistory) {
+  const test::Params p{{"material_damping", 1.0}, {"exact_port", 1.0}, {"scale", 1e-4}};
+  EXPECT_LT(tip_history_mismatch("ForceXZTorqueXZ", p, "beam.frame_b", "ForceXZTorqueXZFlipped", p,
+                                 "beam.frame_a"),
+            1e-3);
+}
+
+TEST(MaterialDamping, TheThesisRayleighDampingDependsOnWhichEndIsFrameA) {
+  // the counter-test: the same comparison with the thesis's damping fails by far (25 % measured),
+  // so the two tests above can fail
+  const test::Params p{{"material_damping", 0.0}, {"zeta", 0.05}, {"scale", 1e-4}};
+  EXPECT_GT(tip_history_mismatch("ForceXZTorqueXZ", p, "beam.frame_b", "ForceXZTorqueXZFlipped", p,
+                                 "beam.frame_a"),
+            0.05);
+}
+
 TEST(BeamChain, AHundredBeamsAssembleAndRun) {
   auto a = test::assemble_named("BeamChain", {{"k", 100.0}, {"nelm", 1.0}});
   EXPECT_EQ(a.dae.structure().index, 1);

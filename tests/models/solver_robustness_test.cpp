@@ -1,0 +1,64 @@
+// Scenes that once stopped the solver, and why they run now.
+//
+// IDA's Newton convergence test weighs every unknown by 1/(rtol·|y| + atol). With the algebraic
+// unknowns (node kinematics, accelerations, flows) weighted zero (atol = 1e30), the corrector
+// accepted iterates whose accelerations and cut flows had not converged; the next steps then
+// failed their error test over and over until h ≈ 1e-9. These tests hold the fix: every unknown
+// keeps its atol in the Newton test (solver/ida_solver.cpp), IDASetSuppressAlg keeps the algebraic
+// ones out of the local error test.
+#include <gtest/gtest.h>
+
+#include "components/dyn_beam.hpp"
+#include "components/fixed.hpp"
+#include "components/forces.hpp"
+#include "core/assembler.hpp"
+#include "tests/support.hpp"
+
+namespace flexframe {
+namespace {
+
+/// Four thesis beams (0.25 m, 5 elements each) end to end from a clamp, a world torque about x and
+/// z ramped from 0 to `torque` in 0.1 s at the tip.
+std::unique_ptr<Model> four_beams_under_a_torque_ramp(double torque) {
+  auto m = std::make_unique<Model>();
+  m->add<World>("world", World::Params{Vec3d::Zero()});
+  const Frame* previous = &m->add<Fixed>("clamp").frame_b;
+  for (int i = 1; i <= 4; ++i) {
+    DynBeam::Params p;
+    p.beam.L = 0.25;
+    p.beam.nelm = 5;
+    p.damping = RayleighDamping::material(0.02, 41.13);
+    auto& beam = m->add<DynBeam>("beam" + std::to_string(i), p);
+    m->connect(*previous, beam.frame_a);
+    previous = &beam.frame_b;
+  }
+  const TimeFunction ramp = TimeFunction::ramp(torque, 0.1);
+  auto& load = m->add<WorldTorque>("torque", WorldTorque::Params{{ramp, TimeFunction(), ramp}});
+  m->connect(*previous, load.frame_b);
+  return m;
+}
+
+TEST(SolverRobustness, FourBeamChainUnderATorqueRampRunsAtEveryTolerance) {
+  const auto m = four_beams_under_a_torque_ramp(1000.0);
+  const Dae dae = assemble(*m);
+  for (double rtol : {1e-6, 1e-8}) {
+    SolverOptions o;
+    o.t_end = 0.3;
+    o.dt_out = 1e-3;
+    o.rtol = rtol;
+    o.atol = 1e-10;
+    test::Trajectory tr;
+    ASSERT_NO_THROW(tr = test::simulate_into_memory(dae, o)) << "rtol " << rtol;
+    // and the tip settles where the statics says: a physical answer, not only a finished run
+    const std::vector<double> rest = solve_static(dae, StaticOptions{0.3}).y;
+    const int tip = dae.find("beam4.frame_b.r_0[2]");
+    const double deflection = rest[tip];
+    EXPECT_GT(std::abs(deflection), 1e-3);
+    // bounded: a damped response overshoots its static deflection by less than 100 %
+    for (std::size_t k = 0; k < tr.t.size(); ++k)
+      EXPECT_LT(std::abs(tr.y[k][tip]), 2.0 * std::abs(deflection)) << tr.t[k];
+  }
+}
+
+}  // namespace
+}  // namespace flexframe
