@@ -14,6 +14,8 @@
 #include <iomanip>
 #include <iostream>
 #include <new>
+#include <optional>
+#include <set>
 
 #include "app/plot.hpp"
 #include "core/assembler.hpp"
@@ -217,6 +219,28 @@ std::pair<std::vector<std::string>, std::vector<int>> select_outputs(
   return {names, vars};
 }
 
+/// Prints each component's validity warning (Component::check_solution) on stderr once per
+/// component and run: at the first solution that raises it.
+class ValidityWarnings {
+ public:
+  explicit ValidityWarnings(const ff::Dae& dae) : dae_(dae), ws_(dae.make_workspace()) {}
+  /// Checks the solution y, at time t of a run (or a static solution: no time).
+  void check(const double* y, std::optional<double> t = std::nullopt) {
+    found_.clear();
+    dae_.check_solution(y, ws_, found_);
+    for (const auto& [component, text] : found_)
+      if (warned_.insert(component).second)
+        std::cerr << "warning: " << text
+                  << (t ? " (first at t = " + ff::exact_text(*t) + " s)" : std::string()) << "\n";
+  }
+
+ private:
+  const ff::Dae& dae_;
+  ff::Dae::Workspace ws_;
+  std::vector<std::pair<const ff::Component*, std::string>> found_;
+  std::set<const ff::Component*> warned_;
+};
+
 /// The options of `run`, as given (empty when not given): checked once, in run().
 struct RunArgs {
   std::string model, out;
@@ -256,14 +280,17 @@ int run(const RunArgs& a) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   ff::CsvWriter csv(path, names, columns);
+  ValidityWarnings warnings(b.dae);
   std::cout << b.spec->name << ": " << b.dae.size() << " unknowns, "
             << b.dae.structure().states.size() << " states, t = " << o.t_start << " .. " << o.t_end
             << " s, rtol " << o.rtol << ", atol " << o.atol << std::endl;
   const auto start = std::chrono::steady_clock::now();
   ff::SolverStats stats;
   try {
-    stats =
-        ff::simulate(b.dae, o, [&](double t, const double* y, const double*) { csv.row(t, y); });
+    stats = ff::simulate(b.dae, o, [&](double t, const double* y, const double*) {
+      csv.row(t, y);
+      warnings.check(y, t);
+    });
   } catch (const ff::SolverError&) {
     // the writer's destructor closes the file: it keeps every row, under a name that says so
     if (csv.rows() > 0)
@@ -288,22 +315,40 @@ int structure(const std::string& name, const std::vector<std::string>& sets) {
   return kDone;
 }
 
-int solve_static(const std::string& name, const std::vector<std::string>& sets,
-                 const std::string& time_text) {
+/// The options of `static`, as given.
+struct StaticArgs {
+  std::string model, time, out;
+  std::vector<std::string> sets, vars;
+};
+
+int solve_static(const StaticArgs& a) {
   const double time =
-      time_text.empty() ? 0.0
-                        : number_option("--time", time_text, "a finite number of seconds", finite);
-  Built b = build(name, sets);
+      a.time.empty() ? 0.0 : number_option("--time", a.time, "a finite number of seconds", finite);
+  Built b = build(a.model, a.sets);
+  // the columns of `run`: one row at t = time
+  std::unique_ptr<ff::CsvWriter> csv;
+  if (!a.out.empty()) {
+    auto [names, columns] = select_outputs(b.dae, a.vars);
+    csv = std::make_unique<ff::CsvWriter>(a.out, names, columns);
+  } else if (!a.vars.empty()) {
+    throw ff::ParameterError("--vars selects the columns of --out FILE.csv; give --out too");
+  }
   ff::StaticOptions so;
   so.time = time;
   const ff::StaticResult r = ff::solve_static(b.dae, so);
   std::cout << b.spec->name << ": static equilibrium at t = " << time << " s after "
             << r.pseudo_steps << " pseudo-time steps (" << r.newton_iterations
             << " Newton iterations), max residual " << r.residual_norm << "\n";
+  ValidityWarnings(b.dae).check(r.y.data());
   for (int i = 0; i < b.dae.size(); ++i)
     if (b.dae.differential()[i])
       std::cout << "  " << b.dae.variable_names()[i] << " = " << std::setprecision(12) << r.y[i]
                 << "\n";
+  if (csv) {
+    csv->row(time, r.y.data());
+    csv->commit();
+    std::cout << "wrote " << a.out << "\n";
+  }
   return kDone;
 }
 
@@ -391,11 +436,14 @@ int main(int argc, char** argv) {
   structure_cmd->add_option("MODEL", model, "model name")->required();
   structure_cmd->add_option("--set", sets, "parameter NAME=VALUE");
 
-  std::string time;
+  StaticArgs sa;
   auto* static_cmd = app.add_subcommand("static", "static equilibrium: where does it settle");
-  static_cmd->add_option("MODEL", model, "model name")->required();
-  static_cmd->add_option("--set", sets, "parameter NAME=VALUE");
-  static_cmd->add_option("--time", time, "time at which loads are evaluated [s] (0)");
+  static_cmd->add_option("MODEL", sa.model, "model name")->required();
+  static_cmd->add_option("--set", sa.sets, "parameter NAME=VALUE");
+  static_cmd->add_option("--time", sa.time, "time at which loads are evaluated [s] (0)");
+  static_cmd->add_option("--vars", sa.vars, "write only variables matching these patterns");
+  static_cmd->add_option("--out", sa.out,
+                         "also write the equilibrium as one CSV row with the columns of `run`");
 
   std::string thesis_out = "thesis-out";
   auto* thesis_cmd = app.add_subcommand(
@@ -429,7 +477,7 @@ int main(int argc, char** argv) {
     if (params->parsed()) return show_params(model);
     if (run_cmd->parsed()) return run(ra);
     if (structure_cmd->parsed()) return structure(model, sets);
-    if (static_cmd->parsed()) return solve_static(model, sets, time);
+    if (static_cmd->parsed()) return solve_static(sa);
     if (thesis_cmd->parsed()) {
       std::cout << ff::run_thesis(thesis_out).to_text();
       std::cout << "CSV files in " << thesis_out << "/\n";

@@ -1,5 +1,6 @@
 #include "components/dyn_beam.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/errors.hpp"
@@ -43,9 +44,21 @@ std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const Be
   return data;
 }
 
+namespace {
+
+/// One of `segments` equal parts of the beam (segments < 1 is refused by FlexibleBody).
+BeamSpec segment_of(const BeamSpec& beam, int segments) {
+  BeamSpec s = beam;
+  s.L = beam.L / std::max(segments, 1);
+  return s;
+}
+
+}  // namespace
+
 DynBeam::DynBeam(const std::string& name, const Params& p)
-    : FlexibleBody(name, FlexibleBody::Params{beam_data(name, p.beam, p.damping), p.q_start,
-                                              p.qd_start, p.start}),
+    : FlexibleBody(name,
+                   FlexibleBody::Params{beam_data(name, segment_of(p.beam, p.segments), p.damping),
+                                        p.segments, p.q_start, p.qd_start, p.start}),
       beam_(p.beam) {}
 
 }  // namespace flexframe

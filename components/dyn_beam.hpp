@@ -1,12 +1,21 @@
 // components/dyn_beam.hpp — DynBeam: the thesis's dynamic 3-D Euler–Bernoulli beam, a
-// FlexibleBody whose invariants come from nelm equal beam elements (components/beam/).
+// FlexibleBody whose invariants come from nelm equal beam elements (components/beam/), optionally
+// split into a chain of `segments` FFRF sub-beams for large rotations.
 //
 // Frames: frame_a at x = 0 (the tangent reference frame: node 1 clamped to it), frame_b at x = L
-// (node nelm + 1). The beam axis is frame_a's x axis; h of a rectangle lies along y, w along z.
-// Parameters: L [m], nelm, E [Pa], G [Pa], rho [kg/m³], cross section, Rayleigh damping
-// C = α1·m_ff + α2·K given as (α1 [1/s], α2 [s]) or as (ζ, f1 [Hz], f2 [Hz]) (thesis (48), (50)).
-// Outputs: u_b[1..3] [m] and theta_b[1..3] [rad], frame_b's displacement and small rotation
-// relative to frame_a, resolved in frame_a.
+// (node nelm + 1 of the last segment). The beam axis is frame_a's x axis; h of a rectangle lies
+// along y, w along z.
+// Parameters: L [m] (the whole beam), nelm (elements per segment), segments (n >= 1: sub-beams of
+// length L/n, each with its own tangent frame; n·nelm elements in all), E [Pa], G [Pa],
+// rho [kg/m³], cross section, Rayleigh damping C = α1·m_ff + α2·K per segment given as
+// (α1 [1/s], α2 [s]) or as (ζ, f1 [Hz], f2 [Hz]) (thesis (48), (50)).
+// Segments: each is linear in its own frame, so the beam's elastic rotation may grow as long as
+// each segment's stays below FlexibleBody::kRotationLimit = 0.1 rad (check_solution warns); a
+// uniformly bent beam's tip is then off by about L·θ_seg²/6. segments = 1 is the thesis's beam.
+// Outputs: u_b[1..3] [m] and theta_b[1..3] [rad], frame_b's displacement and rotation (Cardan
+// angles x, y, z) relative to frame_a, resolved in frame_a — for segments = 1 the deformation
+// dofs themselves; for n > 1 also segment[j].u_b and segment[j].theta_b, segment j's own.
+// Equations, N = 6·nelm per segment: n·(2N + 36), + 6 for n > 1 (components/flexible_body.hpp).
 #pragma once
 
 #include "components/flexible_body.hpp"
@@ -26,18 +35,21 @@ class DynBeam : public FlexibleBody {
   struct Params {
     BeamSpec beam;
     RayleighDamping damping;
-    Eigen::VectorXd q_start, qd_start;  ///< initial deformation and rate, N = 6·nelm (or empty)
-    RootStart start;                    ///< initial rigid state of frame_a, if the beam is a root
+    int segments = 1;  ///< FFRF sub-beams in a chain, >= 1; beam.nelm elements each
+    /// initial deformation and rate, 6·nelm per segment, each in its own frame_a (or empty)
+    Eigen::VectorXd q_start, qd_start;
+    RootStart start;  ///< initial rigid state of frame_a, if the beam is a root
   };
   DynBeam(const std::string& name, const Params& p);
   const char* type() const override { return "DynBeam"; }
+  /// The whole beam (length L, nelm elements per segment).
   const BeamSpec& beam() const { return beam_; }
 
  private:
   BeamSpec beam_;
 };
 
-/// The FlexibleData of a beam: invariants, damping, frame_b at the last node.
+/// The FlexibleData of a beam (or of one segment): invariants, damping, frame_b at the last node.
 std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const BeamSpec& b,
                                               const RayleighDamping& damping);
 

@@ -1,15 +1,29 @@
 // components/flexible_body.hpp — a general flexible body in the floating frame of reference
-// (thesis §2–4), its inertia described by invariants (components/beam/invariants.hpp).
+// (thesis §2–4), its inertia described by invariants (components/beam/invariants.hpp), optionally
+// a chain of equal segments inside one component.
 //
 // Frames: frame_a is the body's reference frame (tangent frame: the deformation is measured from
 // it), frame_b sits at a body point p0_b whose translation and rotation are deformation dofs.
 // Both may stay unconnected (a free end carries no load).
 // Kinematic relations: edge frame_a -> frame_b through q; potential root at frame_a.
-// Variables: q[1..N], qd[1..N] (differential), u_b[1..3] and theta_b[1..3] (frame_b's
+// Segments: with `segments` = n > 1 the body is n FFRF bodies of the same data in a chain, segment
+// j's frame_b being segment j+1's frame_a (joint j, internal to the component). Each segment is
+// linear in its own tangent frame, so a large rotation of the whole is a chain of small ones.
+// Variables, n = 1: q[1..N], qd[1..N] (differential), u_b[1..3] and theta_b[1..3] (frame_b's
 // displacement and small rotation relative to frame_a, resolved in frame_a — the thesis's "local"
-// results). As root also r_0, Q, v_0, w_a (components/rigid_body.hpp).
-// Equations (2N + 36): 24 kinematic for frame_b, 6 for the balance of the whole body
-// (frame_a's flows), N for der(q) = qd, N elastic, 6 outputs; as root 31 more.
+// results). n > 1: per segment j = 1..n, segment[j].q, .qd, .u_b, .theta_b (as above, its frame_b
+// relative to its frame_a); after each segment j < n, joint j's 30 variables laid out and named as
+// a Frame's: joint[j].r_0[1..3], joint[j].R.T[1,1]..[3,3], .v_0, .w, .a_0, .z (potentials) and
+// joint[j].f, joint[j].t (the cut force and torque on segment j+1 there, resolved in the joint;
+// segment j feels their negative); then u_b[1..3] and theta_b[1..3] of the whole body: frame_b
+// relative to frame_a, u_b = T_a·(r_0,b − r_0,a) − n·p0_b and theta_b the Cardan angles of
+// T_b·T_aᵀ = P_z(θ3)·P_y(θ2)·P_x(θ1), which for n = 1 are the segment's own. As root also r_0, Q,
+// v_0, w_a (components/rigid_body.hpp).
+// Equations per segment (2N + 36): 24 kinematic for its frame_b (frame_b or joint j), 6 for the
+// balance of the segment (its frame_a's or joint j−1's flows), N for der(q) = qd, N elastic,
+// 6 outputs; n > 1 adds 6 for the whole body's outputs, named "segment[j].elastic[i]" and so on:
+// n·(2N + 36) (+ 6), for n·(2N + 6) + 30·(n − 1) (+ 6) internal unknowns plus frame_b's 24
+// potentials and frame_a's 6 flows, as in a chain of n separate bodies; as root 31 more.
 //
 // The equations are the principle of virtual work with the point acceleration, in frame_a,
 //   ā = α + z × ū + ω × (ω × ū) + 2·ω × S·q̇ + S·q̈,   α = T_a·(a_0,a − g),
@@ -19,10 +33,17 @@
 // flows enter the elastic equations resolved in frame_a with that same T_rel (thesis (42)):
 // Q_u = T_relᵀ·f_b is the exact virtual work of the force, Q_θ = T_relᵀ·t_b that of the torque to
 // first order in θ. A load fixed in frame_a then gives exactly the linear static solution.
+// (Per segment, frame_a and frame_b meaning that segment's ends.)
+//
+// Validity: the displacement field is linear in q, so a segment bent uniformly through θ keeps
+// its chord length where the arc's chord is l·sin(θ)/θ ≈ l·(1 − θ²/6): its tip is off by about
+// l·θ²/6. check_solution() warns when a segment's |θ_b| exceeds kRotationLimit = 0.1 rad
+// (a chord error of 1.7e-3·l) and names the `segments` that would bring it back below.
 #pragma once
 
 #include <array>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "components/beam/invariants.hpp"
@@ -42,6 +63,37 @@ void multiply_add(const SparseMatrixd& A, const S* x, S* y) {
     for (int k = start[c]; k < start[c + 1]; ++k) y[row[k]] += value[k] * x[c];
 }
 
+/// A frame's potentials and flows as values: those of a Frame connector or of a joint between two
+/// segments (30 internal variables laid out as FrameLayout).
+template <class S>
+struct FrameValues {
+  Vec3<S> r_0;  ///< origin in world [m]
+  Mat3<S> T;    ///< world -> frame
+  Vec3<S> v_0;  ///< origin velocity in world [m/s]
+  Vec3<S> w;    ///< angular velocity in the frame [rad/s]
+  Vec3<S> a_0;  ///< origin acceleration in world [m/s²]
+  Vec3<S> z;    ///< angular acceleration in the frame [rad/s²]
+  Vec3<S> f;    ///< cut force on the segment, in the frame [N]
+  Vec3<S> t;    ///< cut torque on the segment, in the frame [N·m]
+};
+
+/// The 30 values from local variable `first` on (a Frame's local(), or a joint's first).
+template <class S>
+FrameValues<S> frame_values(const Eval<S>& x, int first) {
+  auto vec = [&](int field) { return Vec3<S>(x(Vars<3>{first + field})); };
+  FrameValues<S> v;
+  v.r_0 = vec(FrameLayout::r_0);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) v.T(i, j) = x(Var{first + FrameLayout::T + 3 * i + j});
+  v.v_0 = vec(FrameLayout::v_0);
+  v.w = vec(FrameLayout::w);
+  v.a_0 = vec(FrameLayout::a_0);
+  v.z = vec(FrameLayout::z);
+  v.f = vec(FrameLayout::f);
+  v.t = vec(FrameLayout::t);
+  return v;
+}
+
 /// Everything a FlexibleBody needs, shared between components that use the same data.
 struct FlexibleData {
   FlexibleInvariants inv;
@@ -57,14 +109,23 @@ struct FlexibleData {
 class FlexibleBody : public ComponentBase<FlexibleBody> {
  public:
   struct Params {
-    std::shared_ptr<const FlexibleData> data;
-    Eigen::VectorXd q_start, qd_start;  ///< initial deformation and rate (empty = zero)
-    RootStart start;                    ///< initial rigid state, when the body is a root
+    std::shared_ptr<const FlexibleData> data;  ///< of one segment
+    int segments = 1;                          ///< equal segments in a chain, >= 1
+    /// initial deformation and rate, segment after segment, each in its own frame_a (n·N values;
+    /// empty = zero)
+    Eigen::VectorXd q_start, qd_start;
+    RootStart start;  ///< initial rigid state, when the body is a root
   };
+  /// Largest elastic rotation |θ_b| of one segment [rad] inside the linear validity (header).
+  static constexpr double kRotationLimit = 0.1;
   FlexibleBody(const std::string& name, const Params& p);
   const char* type() const override { return "FlexibleBody"; }
   bool has_root_start() const override { return !p_.start.is_default(); }
+  /// One segment's data.
   const FlexibleData& data() const { return *p_.data; }
+  int segments() const { return p_.segments; }
+  /// Warns when a segment's elastic rotation |θ_b| exceeds kRotationLimit.
+  void check_solution(const double* y, std::vector<std::string>& warnings) const override;
 
   Frame frame_a{this, "frame_a", /*optional=*/true};
   Frame frame_b{this, "frame_b", /*optional=*/true};
@@ -79,14 +140,28 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
  private:
   template <class S>
   std::vector<S>& scratch() const;
+  /// One segment's variables and equations.
+  struct Segment {
+    Vars<1> q, qd;  // first of N
+    Vars<3> u_out, theta_out;
+    FrameEqs kin_b;
+    Eqs f, t, der_q, elastic, out_u, out_theta;
+  };
+  /// The equations of one segment between a and b (flows acting on this segment).
+  template <class S>
+  void segment_equations(const Eval<S>& x, Residual<S>& r, const Segment& s,
+                         const FrameValues<S>& a, const FrameValues<S>& b) const;
+  /// u_b and theta_b of the whole body, from its frames (segments > 1).
+  template <class S>
+  void body_outputs(const Eval<S>& x, Residual<S>& r) const;
   Vec3d g_ = Vec3d::Zero();
-  Vars<1> q_, qd_;  // first of N
-  Vars<3> u_out_, theta_out_;
-  FrameEqs kin_b_;
-  Eqs f_, t_, der_q_, elastic_, out_u_, out_theta_;
+  std::vector<Segment> segments_;
+  std::vector<int> joints_;    // first local variable of joint j + 1 (after segment j + 1)
+  Vars<3> u_out_, theta_out_;  // the whole body's, segments > 1
+  Eqs out_u_, out_theta_;
   RootVars root_;
-  // scratch for the residual (sized in declare, so evaluation does not allocate); one set per
-  // scalar type: a FlexibleBody is evaluated by one thread at a time
+  // scratch for one segment's residual (sized in declare, so evaluation does not allocate); one
+  // set per scalar type: a FlexibleBody is evaluated by one thread at a time
   mutable std::vector<double> scratch_d_;
   mutable std::vector<Dual> scratch_dual_;
   mutable std::vector<Dep> scratch_dep_;
@@ -107,10 +182,45 @@ inline std::vector<Dep>& FlexibleBody::scratch<Dep>() const {
 
 template <class S>
 void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
+  if (is_root()) root_equations(x, r, root_, frame_a);
+  // segment j + 1 runs from joint j to joint j + 1; joint 0 is frame_a, joint n is frame_b
+  const int last = p_.segments - 1;
+  FrameValues<S> a = frame_values(x, frame_a.local());
+  for (int j = 0; j < last; ++j) {
+    const FrameValues<S> joint = frame_values(x, joints_[j]);
+    FrameValues<S> b = joint;  // the joint's flows act on the next segment, their negative here
+    b.f = -joint.f;
+    b.t = -joint.t;
+    segment_equations(x, r, segments_[j], a, b);
+    a = joint;
+  }
+  segment_equations(x, r, segments_[last], a, frame_values(x, frame_b.local()));
+  if (last > 0) body_outputs(x, r);
+}
+
+template <class S>
+void FlexibleBody::body_outputs(const Eval<S>& x, Residual<S>& r) const {
+  using std::atan2;
+  using std::sqrt;
+  const Mat3<S> T_a = x.T(frame_a);
+  const Mat3<S> R = x.T(frame_b) * T_a.transpose();  // frame_a -> frame_b
+  const Vec3d p0 = p_.segments * p_.data->p0_b;      // frame_b in frame_a, undeformed
+  // u_b = T_a·(r_0,b − r_0,a) − p0
+  r.set(out_u_, Vec3<S>(x(u_out_) - T_a * (x.r_0(frame_b) - x.r_0(frame_a)) + p0.cast<S>()));
+  // R = P_z(θ3)·P_y(θ2)·P_x(θ1): R_31 = s2, R_32 = −c2·s1, R_33 = c2·c1, R_21 = −c2·s3, R_11 =
+  // c2·c3
+  const Vec3<S> th(atan2(-R(2, 1), R(2, 2)),
+                   atan2(R(2, 0), sqrt(R(2, 1) * R(2, 1) + R(2, 2) * R(2, 2))),
+                   atan2(-R(1, 0), R(0, 0)));
+  r.set(out_theta_, Vec3<S>(x(theta_out_) - th));
+}
+
+template <class S>
+void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Segment& s,
+                                     const FrameValues<S>& a, const FrameValues<S>& b) const {
   const FlexibleData& D = *p_.data;
   const FlexibleInvariants& I = D.inv;
   const int n = I.n;
-  if (is_root()) root_equations(x, r, root_, frame_a);
 
   // scratch: q, qd, qdd, then S_kl·q (9), S_kl·qd (9), generalised forces
   std::vector<S>& buf = scratch<S>();
@@ -122,9 +232,9 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   S* v = w + 9 * n;    // v[kl] = S_kl·qd
   S* res = v + 9 * n;  // elastic residual
   for (int i = 0; i < n; ++i) {
-    q[i] = x(Var{q_.local + i});
-    qd[i] = x(Var{qd_.local + i});
-    qdd[i] = x.der(Var{qd_.local + i});
+    q[i] = x(Var{s.q.local + i});
+    qd[i] = x(Var{s.qd.local + i});
+    qdd[i] = x.der(Var{s.qd.local + i});
   }
   for (int k = 0; k < 9; ++k) {
     multiply_add(I.Skl[k], q, w + k * n);
@@ -142,10 +252,10 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   };
 
   // ---- frame_a's motion, in frame_a
-  const Mat3<S> T_a = x.T(frame_a);
-  const Vec3<S> om = x.w(frame_a), zz = x.z(frame_a);
-  const Vec3<S> alpha = T_a * (x.a_0(frame_a) - g_);  // α = T_a·(a_0 − g)
-  Vec3<S> St, Sqd, Sqdd;                              // ∫ρ·ū, ∫ρ·S·q̇, ∫ρ·S·q̈
+  const Mat3<S> T_a = a.T;
+  const Vec3<S> om = a.w, zz = a.z;
+  const Vec3<S> alpha = T_a * (a.a_0 - g_);  // α = T_a·(a_0 − g)
+  Vec3<S> St, Sqd, Sqdd;                     // ∫ρ·ū, ∫ρ·S·q̇, ∫ρ·S·q̈
   for (int k = 0; k < 3; ++k) {
     St(k) = I.U(k) + dot(I.Sbar.row(k), q);
     Sqd(k) = dot(I.Sbar.row(k), qd);
@@ -186,18 +296,18 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
     T_rel = P * T_rel;
   }
   const Mat3<S> Rt_a = T_a.transpose();
-  r.set(kin_b_.r_0, Vec3<S>(x.r_0(frame_b) - x.r_0(frame_a) - Rt_a * p_b));
-  r.set(kin_b_.T, Mat3<S>(x.T(frame_b) - T_rel * T_a));
-  r.set(kin_b_.v_0, Vec3<S>(x.v_0(frame_b) - x.v_0(frame_a) - Rt_a * (om.cross(p_b) + ud_t)));
-  r.set(kin_b_.w, Vec3<S>(x.w(frame_b) - w_b));
-  r.set(kin_b_.a_0,
-        Vec3<S>(x.a_0(frame_b) - x.a_0(frame_a) -
+  r.set(s.kin_b.r_0, Vec3<S>(b.r_0 - a.r_0 - Rt_a * p_b));
+  r.set(s.kin_b.T, Mat3<S>(b.T - T_rel * T_a));
+  r.set(s.kin_b.v_0, Vec3<S>(b.v_0 - a.v_0 - Rt_a * (om.cross(p_b) + ud_t)));
+  r.set(s.kin_b.w, Vec3<S>(b.w - w_b));
+  r.set(s.kin_b.a_0,
+        Vec3<S>(b.a_0 - a.a_0 -
                 Rt_a * (zz.cross(p_b) + om.cross(om.cross(p_b)) + 2.0 * om.cross(ud_t) + udd_t)));
-  r.set(kin_b_.z, Vec3<S>(x.z(frame_b) - z_b));
+  r.set(s.kin_b.z, Vec3<S>(b.z - z_b));
 
   // ---- balance of the whole body (rigid virtual motions), in frame_a
-  const Vec3<S> f_b_a = T_rel.transpose() * x.f(frame_b);
-  const Vec3<S> t_b_a = T_rel.transpose() * x.t(frame_b);
+  const Vec3<S> f_b_a = T_rel.transpose() * b.f;
+  const Vec3<S> t_b_a = T_rel.transpose() * b.t;
   const Vec3<S> inertia_force =
       I.m * alpha + zz.cross(St) + om.cross(om.cross(St)) + 2.0 * om.cross(Sqd) + Sqdd;
   // rotary inertia outside the point field: d/dt(Jr·ω + Gr·q̇) + ω × (Jr·ω + Gr·q̇)
@@ -210,8 +320,8 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   const Vec3<S> inertia_torque = St.cross(alpha) + J * zz + om.cross(Vec3<S>(J * om)) +
                                  2.0 * (om * Dm.trace() - Dm.transpose() * om) + eps_E + I.Jr * zz +
                                  Gqdd + om.cross(h_r);
-  r.set(f_, Vec3<S>(x.f(frame_a) + f_b_a - inertia_force));
-  r.set(t_, Vec3<S>(x.t(frame_a) + t_b_a + p_b.cross(f_b_a) - inertia_torque));
+  r.set(s.f, Vec3<S>(a.f + f_b_a - inertia_force));
+  r.set(s.t, Vec3<S>(a.t + t_b_a + p_b.cross(f_b_a) - inertia_torque));
 
   // ---- elastic equations: ∫ρ·Sᵀ·ā + K·q + C·q̇ − Q_b = 0
   const Mat3<S> Mz = skew<S>(zz) + skew<S>(om) * skew<S>(om);  // z × ū + ω × (ω × ū) = M·ū
@@ -237,11 +347,11 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
     res[D.theta_b[k]] -= t_b_a(k);
   }
   for (int i = 0; i < n; ++i) {
-    r(der_q_, i) = x.der(Var{q_.local + i}) - qd[i];  // der(q) = qd
-    r(elastic_, i) = res[i];
+    r(s.der_q, i) = x.der(Var{s.q.local + i}) - qd[i];  // der(q) = qd
+    r(s.elastic, i) = res[i];
   }
-  r.set(out_u_, Vec3<S>(x(u_out_) - u_t));
-  r.set(out_theta_, Vec3<S>(x(theta_out_) - th));
+  r.set(s.out_u, Vec3<S>(x(s.u_out) - u_t));
+  r.set(s.out_theta, Vec3<S>(x(s.theta_out) - th));
 }
 
 }  // namespace flexframe

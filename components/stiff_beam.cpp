@@ -53,6 +53,6 @@ std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, co
 
 StiffBeam::StiffBeam(const std::string& name, const Params& p)
     : FlexibleBody(name,
-                   FlexibleBody::Params{stiff_beam_data(name, p.beam, p.alpha2), {}, {}, {}}) {}
+                   FlexibleBody::Params{stiff_beam_data(name, p.beam, p.alpha2), 1, {}, {}, {}}) {}
 
 }  // namespace flexframe

@@ -216,6 +216,11 @@ class Component {
   virtual bool has_root_start() const { return false; }
   /// Appends the times at which an input of this component jumps (see TimeFunction::breakpoints).
   virtual void breakpoints(std::vector<double>& /*out*/) const {}
+  /// Appends a warning for each way in which a solution leaves the range where this component's
+  /// model is valid (a linear beam bent too far); `y` holds the component's local variables,
+  /// laid out as in residual(). Each warning starts with the component's name. Called by the
+  /// front end on solutions (output rows, a static equilibrium), never while solving.
+  virtual void check_solution(const double* /*y*/, std::vector<std::string>& /*warnings*/) const {}
 
   const std::vector<VarSpec>& variables() const { return vars_; }
   const std::vector<EqBlock>& equation_blocks() const { return eqs_; }

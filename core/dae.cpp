@@ -84,6 +84,17 @@ void Dae::residual(double t, const double* y, const double* yp, double* r, Works
   }
 }
 
+void Dae::check_solution(const double* y, Workspace& ws,
+                         std::vector<std::pair<const Component*, std::string>>& warnings) const {
+  std::vector<std::string> found;
+  for (const Slot& s : slots_) {
+    for (std::size_t j = 0; j < s.global.size(); ++j) ws.y[j] = y[s.global[j]];
+    found.clear();
+    s.component->check_solution(ws.y.data(), found);
+    for (std::string& w : found) warnings.emplace_back(s.component, std::move(w));
+  }
+}
+
 void Dae::jacobian(double t, double cj, const double* y, const double* yp, double* values,
                    Workspace& ws) const {
   std::fill(values, values + nnz(), 0.0);

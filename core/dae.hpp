@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/component.hpp"
@@ -68,6 +69,11 @@ class Dae {
   /// variable, named Modelica-style with 1-based indices.
   const std::vector<std::string>& output_names() const { return output_names_; }
   const std::vector<int>& output_variables() const { return output_vars_; }
+
+  /// Component::check_solution of every component at the solution y (size()): appends each
+  /// warning with the component that raised it. Gathers into ws; for outputs, not for solving.
+  void check_solution(const double* y, Workspace& ws,
+                      std::vector<std::pair<const Component*, std::string>>& warnings) const;
 
   const StructureReport& structure() const { return report_; }
   /// Sorted times at which some input jumps; the solver restarts the integration there.

@@ -106,5 +106,7 @@ ModelSpec sliding_mass_spec();
 ModelSpec pendulum_chain_spec();
 /// The thesis models, their Reversed and Flipped variants, FreeBeam and the chains.
 std::vector<ModelSpec> thesis_specs();
+/// The thesis beam under an end moment that bends it into a quarter circle (models/thesis.cpp).
+ModelSpec end_moment_beam_spec();
 
 }  // namespace flexframe

@@ -1,7 +1,8 @@
 // models/thesis.cpp — the thesis's test models (chapter 8) built on DynBeam: a 1 m aluminium
 // beam, 50 mm × 50 mm, nelm = 5, clamped at frame_a, loads resolved in world at frame_b; their
 // Reversed variants (every connect reversed, components added in reverse order), the Flipped
-// ones (the beam turned round), the free beam, and chains of beams.
+// ones (the beam turned round), the free beam, chains of beams, and EndMomentBeam (a quarter
+// circle: large rotation through `segments`).
 #include <cmath>
 #include <functional>
 
@@ -21,32 +22,37 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 std::vector<ParamSpec> beam_params() {
-  return {{"L", 1.0, "m", "beam length", ParamRange::between(1e-6, 1e3)},
-          {"h", 0.05, "m", "section height (along y)", ParamRange::between(1e-6, 10.0)},
-          {"w", 0.05, "m", "section width (along z)", ParamRange::between(1e-6, 10.0)},
-          {"E", 70e9, "Pa", "Young's modulus", ParamRange::between(1.0, 1e13)},
-          {"G", 26e9, "Pa", "shear modulus", ParamRange::between(1.0, 1e13)},
-          {"rho", 2700.0, "kg/m3", "density", ParamRange::between(1e-3, 1e5)},
-          {"nelm", 5.0, "1", "number of beam elements", ParamRange::count(1, 1000)},
-          // The thesis does not state its damping. One Rayleigh setting, ζ at the first bending
-          // (41.13 Hz) and first torsion (712.8 Hz) modes of the clamped beam, was calibrated so
-          // that ForceXZTorqueXZ's u_y(0.012 s) equals Dymola's 21.8086e-3 m (bisection on ζ at
-          // rtol 1e-9; tests/models/thesis_report_test.cpp checks it). It is used unchanged in
-          // every model: the other first amplitudes are predictions.
-          {"zeta", 0.11771, "1", "Rayleigh damping ratio at f1 and f2 (0: undamped)",
-           ParamRange::between(0.0, 10.0)},
-          {"f1", 41.13, "Hz", "lower frequency of the Rayleigh fit (first bending mode)",
-           ParamRange::positive(1e9)},
-          {"f2", 712.8, "Hz", "upper frequency of the Rayleigh fit (first torsion mode), > f1",
-           ParamRange::positive(1e9)},
-          {"scale", 1.0, "1", "factor on every load (for the proportionality tests)",
-           ParamRange::between(-1e3, 1e3)}};
+  return {
+      {"L", 1.0, "m", "beam length", ParamRange::between(1e-6, 1e3)},
+      {"h", 0.05, "m", "section height (along y)", ParamRange::between(1e-6, 10.0)},
+      {"w", 0.05, "m", "section width (along z)", ParamRange::between(1e-6, 10.0)},
+      {"E", 70e9, "Pa", "Young's modulus", ParamRange::between(1.0, 1e13)},
+      {"G", 26e9, "Pa", "shear modulus", ParamRange::between(1.0, 1e13)},
+      {"rho", 2700.0, "kg/m3", "density", ParamRange::between(1e-3, 1e5)},
+      {"nelm", 5.0, "1", "number of beam elements (per segment)", ParamRange::count(1, 1000)},
+      {"segments", 1.0, "1",
+       "FFRF sub-beams of L/segments in a chain, for large rotations (each keeps |θ| < 0.1 rad)",
+       ParamRange::count(1, 1000)},
+      // The thesis does not state its damping. One Rayleigh setting, ζ at the first bending
+      // (41.13 Hz) and first torsion (712.8 Hz) modes of the clamped beam, was calibrated so
+      // that ForceXZTorqueXZ's u_y(0.012 s) equals Dymola's 21.8086e-3 m (bisection on ζ at
+      // rtol 1e-9; tests/models/thesis_report_test.cpp checks it). It is used unchanged in
+      // every model: the other first amplitudes are predictions.
+      {"zeta", 0.11771, "1", "Rayleigh damping ratio at f1 and f2 (0: undamped)",
+       ParamRange::between(0.0, 10.0)},
+      {"f1", 41.13, "Hz", "lower frequency of the Rayleigh fit (first bending mode)",
+       ParamRange::positive(1e9)},
+      {"f2", 712.8, "Hz", "upper frequency of the Rayleigh fit (first torsion mode), > f1",
+       ParamRange::positive(1e9)},
+      {"scale", 1.0, "1", "factor on every load (for the proportionality tests)",
+       ParamRange::between(-1e3, 1e3)}};
 }
 
 DynBeam::Params beam_from(const ParamValues& p, double length_factor = 1.0, int nelm = 0) {
   DynBeam::Params b;
   b.beam.L = p("L") * length_factor;
   b.beam.nelm = nelm > 0 ? nelm : p.count("nelm");
+  b.segments = p.count("segments");
   b.beam.E = p("E");
   b.beam.G = p("G");
   b.beam.rho = p("rho");
@@ -244,13 +250,18 @@ std::vector<ModelSpec> thesis_specs() {
                    m.add<World>("world", World::Params{Vec3d::Zero()});
                    DynBeam::Params bp = beam_from(p);
                    const int n = 6 * bp.beam.nelm;
-                   bp.q_start = Eigen::VectorXd::Zero(n);
-                   for (int node = 1; node <= bp.beam.nelm; ++node) {
-                     const double x = bp.beam.L * node / bp.beam.nelm, L = bp.beam.L;
-                     bp.q_start(6 * (node - 1) + 1) = p("bend") * x * x / (L * L);  // v
-                     bp.q_start(6 * (node - 1) + 5) = p("bend") * 2 * x / (L * L);  // θz = v'
-                     bp.q_start(6 * (node - 1) + 3) = 0.5 * p("bend") * x / L;      // θx
-                   }
+                   bp.q_start = Eigen::VectorXd::Zero(n * bp.segments);
+                   // each segment in its own tangent frame: the shape less its value and slope
+                   // at the segment's start, which for these shapes is the same shape in x − x_0
+                   const double L = bp.beam.L, l = L / bp.segments;
+                   for (int seg = 0; seg < bp.segments; ++seg)
+                     for (int node = 1; node <= bp.beam.nelm; ++node) {
+                       const double x = l * node / bp.beam.nelm;
+                       const int k = n * seg + 6 * (node - 1);
+                       bp.q_start(k + 1) = p("bend") * x * x / (L * L);  // v
+                       bp.q_start(k + 5) = p("bend") * 2 * x / (L * L);  // θz = v'
+                       bp.q_start(k + 3) = 0.5 * p("bend") * x / L;      // θx
+                     }
                    bp.start.w_a = Vec3d(0.3, p("spin"), 0.5);
                    bp.start.v_0 = Vec3d(0.1, 0.0, -0.2);
                    auto& beam = m.add<DynBeam>("beam", bp);
@@ -325,6 +336,25 @@ std::vector<ModelSpec> thesis_specs() {
                  m.connect(beam2.frame_b, force.frame_b);
                }});
   return s;
+}
+
+ModelSpec end_moment_beam_spec() {
+  return {"EndMomentBeam",
+          "the thesis beam clamped at frame_a, a constant world torque (π/2)·E·I_z/L about z at "
+          "frame_b, no gravity: it bends into a quarter circle (tip (2L/π, 2L/π), rotation π/2); "
+          "segments = 1 shows the linear beam's limit",
+          beam_params(), thesis_defaults(0.1), [](Model& m, const ParamValues& p) {
+            m.add<World>("world", World::Params{Vec3d::Zero()});
+            auto& clamp = m.add<Fixed>("clamp");
+            const DynBeam::Params bp = beam_from(p);
+            auto& beam = m.add<DynBeam>("beam", bp);
+            // M·L/(E·I_z) = π/2: uniform curvature 1/R = M/(E·I_z) = π/(2L)
+            const double M = kPi / 2 * bp.beam.E * bp.beam.section.I_z / bp.beam.L * p("scale");
+            auto& torque =
+                m.add<WorldTorque>("torque", WorldTorque::Params{constant(Vec3d(0, 0, M))});
+            m.connect(clamp.frame_b, beam.frame_a);
+            m.connect(beam.frame_b, torque.frame_b);
+          }};
 }
 
 }  // namespace flexframe
