@@ -207,8 +207,8 @@ void FlexibleBody::body_outputs(const Eval<S>& x, Residual<S>& r) const {
   const Vec3d p0 = p_.segments * p_.data->p0_b;      // frame_b in frame_a, undeformed
   // u_b = T_a·(r_0,b − r_0,a) − p0
   r.set(out_u_, Vec3<S>(x(u_out_) - T_a * (x.r_0(frame_b) - x.r_0(frame_a)) + p0.cast<S>()));
-  // R = P_z(θ3)·P_y(θ2)·P_x(θ1): R_31 = s2, R_32 = −c2·s1, R_33 = c2·c1, R_21 = −c2·s3, R_11 =
-  // c2·c3
+  // R = P_z(θ3)·P_y(θ2)·P_x(θ1): R_31 = s2, R_32 = −c2·s1, R_33 = c2·c1, R_21 = −c2·s3,
+  // R_11 = c2·c3 (|θ2| < π/2)
   const Vec3<S> th(atan2(-R(2, 1), R(2, 2)),
                    atan2(R(2, 0), sqrt(R(2, 1) * R(2, 1) + R(2, 2) * R(2, 2))),
                    atan2(-R(1, 0), R(0, 0)));
