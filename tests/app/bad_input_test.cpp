@@ -129,6 +129,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "run ForceXZTorqueXZ --set nelm=0",
                 kInput,
                 {"ForceXZTorqueXZ.nelm", "0"}},
+        CliCase{"SegmentsZero",
+                "static EndMomentBeam --set segments=0",
+                kInput,
+                {"EndMomentBeam.segments", "0"}},
         CliCase{"ElementsBeyondLimit",
                 "structure ForceXZTorqueXZ --set nelm=1001",
                 kInput,
@@ -451,6 +455,17 @@ TEST(Api, BeamParametersAreCheckedAndNamed) {
                 assemble(m, "m");
               }),
               AllOf(HasSubstr("beam.q_start"), HasSubstr("30")));
+  EXPECT_THAT(error_of([] {
+                Model m;
+                m.add<World>("world");
+                auto& clamp = m.add<Fixed>("clamp");
+                DynBeam::Params p;
+                p.segments = 0;
+                auto& b = m.add<DynBeam>("beam", p);
+                m.connect(clamp.frame_b, b.frame_a);
+                assemble(m, "m");
+              }),
+              AllOf(HasSubstr("beam.segments"), HasSubstr("0")));
 }
 
 TEST(Api, ModelMistakesAreNamed) {
