@@ -17,8 +17,8 @@
 // joint[j].f, joint[j].t (the cut force and torque on segment j+1 there, resolved in the joint;
 // segment j feels their negative); then u_b[1..3] and theta_b[1..3] of the whole body: frame_b
 // relative to frame_a, u_b = T_a·(r_0,b − r_0,a) − n·p0_b and theta_b the Cardan angles of
-// T_b·T_aᵀ = P_z(θ3)·P_y(θ2)·P_x(θ1), which for n = 1 are the segment's own. As root also r_0, Q,
-// v_0, w_a (components/rigid_body.hpp).
+// T_b·T_aᵀ = P_z(θ3)·P_y(θ2)·P_x(θ1) (θ1, θ3 in (−π, π], |θ2| < π/2), which for n = 1 are the
+// segment's own. As root also r_0, Q, v_0, w_a (components/rigid_body.hpp).
 // Equations per segment (2N + 36): 24 kinematic for its frame_b (frame_b or joint j), 6 for the
 // balance of the segment (its frame_a's or joint j−1's flows), N for der(q) = qd, N elastic,
 // 6 outputs; n > 1 adds 6 for the whole body's outputs, named "segment[j].elastic[i]" and so on:
