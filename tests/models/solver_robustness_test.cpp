@@ -1,11 +1,14 @@
-// Scenes that once stopped the solver, and why they run now.
+// Scenes of the kind that stopped the solver (issue 7: a four-beam chain under a ramped tip
+// torque stopped with IDA_ERR_FAIL at h = 1.9e-9), and that must run.
 //
-// IDA's Newton convergence test weighs every unknown by 1/(rtol·|y| + atol). With the algebraic
+// IDA's Newton convergence test weighs every unknown by its error weight. With the algebraic
 // unknowns (node kinematics, accelerations, flows) weighted zero (atol = 1e30), the corrector
-// accepted iterates whose accelerations and cut flows had not converged; the next steps then
-// failed their error test over and over until h ≈ 1e-9. These tests hold the fix: every unknown
-// keeps its atol in the Newton test (solver/ida_solver.cpp), IDASetSuppressAlg keeps the algebraic
-// ones out of the local error test.
+// could accept iterates whose accelerations and cut flows had not converged. Now each algebraic
+// unknown is weighted against its nominal size (solver/ida_solver.cpp, weights_cb), and
+// IDASetSuppressAlg keeps it out of the local error test. The issue's exact load is not on
+// record: this scene (1000 N·m about x and z in 0.1 s) also ran with the zero weights, so it
+// guards the new weights against regressions rather than reproducing the old failure; the
+// spin-up scene (tests/app, SpinUpBeam) is the one that failed.
 #include <gtest/gtest.h>
 
 #include "components/dyn_beam.hpp"
