@@ -67,6 +67,17 @@ TimeFunction TimeFunction::sine(double amplitude, double freq, double phase, dou
   return f;
 }
 
+TimeFunction TimeFunction::spin_up(double rate, double duration) {
+  require_finite("spin_up", {{"rate", rate}, {"duration", duration}});
+  if (!(duration > 0.0))
+    throw ParameterError("spin_up.duration: must be positive (" + exact_text(duration) + ")");
+  TimeFunction f;
+  f.kind_ = Kind::kSpinUp;
+  f.a_ = rate;
+  f.b_ = duration;
+  return f;
+}
+
 double TimeFunction::value(double t) const {
   switch (kind_) {
     case Kind::kConstant:
@@ -80,6 +91,12 @@ double TimeFunction::value(double t) const {
     case Kind::kSine:
       if (t < t0_) return offset_;
       return offset_ + a_ * std::sin(kTwoPi * b_ * (t - t0_) + c_);
+    case Kind::kSpinUp: {
+      if (t < 0.0) return 0.0;
+      if (t > b_) return a_ * (t - 0.5 * b_);  // Ω·t − Ω·T/2
+      const double c = b_ / kTwoPi;            // (Ω/T)·(t²/2 + (T/2π)²·(cos(2πt/T) − 1))
+      return a_ / b_ * (0.5 * t * t + c * c * (std::cos(t / c) - 1.0));
+    }
   }
   return 0.0;
 }
@@ -94,11 +111,21 @@ double TimeFunction::first(double t) const {
     case Kind::kSine:
       if (t < t0_) return 0.0;
       return a_ * kTwoPi * b_ * std::cos(kTwoPi * b_ * (t - t0_) + c_);
+    case Kind::kSpinUp: {
+      if (t < 0.0) return 0.0;
+      if (t > b_) return a_;
+      const double c = b_ / kTwoPi;  // (Ω/T)·(t − (T/2π)·sin(2πt/T))
+      return a_ / b_ * (t - c * std::sin(t / c));
+    }
   }
   return 0.0;
 }
 
 double TimeFunction::second(double t) const {
+  if (kind_ == Kind::kSpinUp) {
+    if (t < 0.0 || t > b_) return 0.0;
+    return a_ / b_ * (1.0 - std::cos(kTwoPi * t / b_));  // (Ω/T)·(1 − cos(2πt/T))
+  }
   if (kind_ != Kind::kSine || t < t0_) return 0.0;
   const double w = kTwoPi * b_;
   return -a_ * w * w * std::sin(w * (t - t0_) + c_);
@@ -115,6 +142,9 @@ void TimeFunction::breakpoints(std::vector<double>& out) const {
     case Kind::kRamp:
       out.push_back(t0_);
       out.push_back(t0_ + b_);
+      return;
+    case Kind::kSpinUp:
+      out.push_back(b_);
       return;
   }
 }
@@ -135,6 +165,9 @@ std::string TimeFunction::describe() const {
     case Kind::kSine:
       s << "sine(amplitude=" << a_ << ", freq=" << b_ << " Hz, phase=" << c_
         << " rad, offset=" << offset_ << ", t0=" << t0_ << " s)";
+      break;
+    case Kind::kSpinUp:
+      s << "spin_up(rate=" << a_ << " rad/s, duration=" << b_ << " s)";
       break;
   }
   return s.str();

@@ -20,6 +20,12 @@ class TimeFunction {
   /// f = offset + amplitude·sin(2π·freq·(t − t0) + phase) for t ≥ t0, offset before [freq in Hz]
   static TimeFunction sine(double amplitude, double freq, double phase = 0.0, double offset = 0.0,
                            double t0 = 0.0);
+  /// The angle of a smooth spin-up to the rate `rate` [rad/s] over `duration` T [s] > 0 (Kane,
+  /// Ryan and Banerjee 1987): f̈ = (Ω/T)·(1 − cos(2πt/T)) rises from 0 and returns to 0 at T, so
+  ///   f = (Ω/T)·(t²/2 + (T/2π)²·(cos(2πt/T) − 1))  for 0 <= t <= T,
+  ///   f = Ω·t − Ω·T/2                               for t > T,   and f = 0 for t < 0.
+  /// f, ḟ and f̈ are continuous everywhere; T is a breakpoint (the third derivative has a kink).
+  static TimeFunction spin_up(double rate, double duration);
 
   TimeFunction() = default;  // the zero function
 
@@ -35,7 +41,7 @@ class TimeFunction {
   bool jumps() const { return kind_ == Kind::kStep && a_ != 0.0; }
 
  private:
-  enum class Kind { kConstant, kStep, kRamp, kSine };
+  enum class Kind { kConstant, kStep, kRamp, kSine, kSpinUp };
   Kind kind_ = Kind::kConstant;
   double a_ = 0.0, b_ = 0.0, c_ = 0.0, offset_ = 0.0, t0_ = 0.0;
 };

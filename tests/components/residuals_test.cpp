@@ -150,5 +150,37 @@ TEST(TimeFunctions, DerivativesAreExact) {
   EXPECT_THROW(TimeFunction::ramp(1.0, 0.0), ParameterError);
 }
 
+TEST(TimeFunctions, SpinUpDerivativesAreExactAndContinuousAtItsEnd) {
+  const double Omega = 6.0, T = 15.0;
+  const auto f = TimeFunction::spin_up(Omega, T);
+  // central differences, h = 1e-4 s: truncation ~ h²·f⁽⁴⁾/6 ~ 1e-8·(Ω/T)(2π/T)² ≈ 1e-9 and
+  // rounding ~ 1e-16·|f|/h ≈ 1e-10 (|f| <= 75 rad), so 1e-7 is two decades above both
+  const double h = 1e-4;
+  for (double t : {0.3, 2.0, 7.5, 11.1, 14.9, 15.3, 20.0}) {
+    EXPECT_NEAR(f.first(t), (f.value(t + h) - f.value(t - h)) / (2 * h), 1e-7) << t;
+    EXPECT_NEAR(f.second(t), (f.first(t + h) - f.first(t - h)) / (2 * h), 1e-7) << t;
+  }
+  // the closed forms at the ends: at rest at 0, at Ω with no acceleration and Ω·T/2 turned at T
+  EXPECT_EQ(f.value(0.0), 0.0);
+  EXPECT_EQ(f.first(0.0), 0.0);
+  EXPECT_EQ(f.second(0.0), 0.0);
+  EXPECT_NEAR(f.value(T), Omega * T / 2, 1e-13);
+  EXPECT_NEAR(f.first(T), Omega, 1e-13);
+  EXPECT_NEAR(f.second(T), 0.0, 1e-13);
+  EXPECT_NEAR(f.second(T / 2), 2 * Omega / T, 1e-15);  // the peak acceleration, (Ω/T)·2
+  // continuity across T: the two branches meet in value, rate and acceleration (1e-12: one
+  // rounding of the branch formulas, whose terms are of size Ω·T = 90)
+  const double e = 1e-9;
+  EXPECT_NEAR(f.value(T - e), f.value(T + e), 2 * Omega * e + 1e-12);
+  EXPECT_NEAR(f.first(T - e), f.first(T + e), 1e-12);
+  EXPECT_NEAR(f.second(T - e), f.second(T + e), 1e-12);
+  std::vector<double> bp;
+  f.breakpoints(bp);
+  ASSERT_EQ(bp.size(), 1u);
+  EXPECT_EQ(bp[0], T);
+  EXPECT_FALSE(f.jumps());
+  EXPECT_THROW(TimeFunction::spin_up(1.0, 0.0), ParameterError);
+}
+
 }  // namespace
 }  // namespace flexframe
