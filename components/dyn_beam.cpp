@@ -23,7 +23,7 @@ RayleighDamping RayleighDamping::from_ratio(double zeta, double f1, double f2) {
 }
 
 std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const BeamSpec& b,
-                                              const RayleighDamping& damping) {
+                                              const RayleighDamping& damping, bool stiffening) {
   for (auto [name, v] : {std::pair{"alpha1", damping.alpha1}, {"alpha2", damping.alpha2}})
     if (!(v >= 0.0) || !std::isfinite(v))
       throw ParameterError(owner + ".damping." + name + ": must be finite and >= 0 (" +
@@ -35,6 +35,7 @@ std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const Be
     throw ParameterError(owner + "." + e.what());
   }
   data->C = damping.alpha1 * data->inv.mff + damping.alpha2 * data->inv.K;  // sparse: union pattern
+  if (stiffening) data->KG = beam_geometric_stiffness(b);
   data->p0_b = Vec3d(b.L, 0.0, 0.0);
   const int last = data->inv.n - 6;  // node nelm + 1: u, v, w, θx, θy, θz
   data->u_b = {last, last + 1, last + 2};
@@ -44,8 +45,8 @@ std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const Be
 }
 
 DynBeam::DynBeam(const std::string& name, const Params& p)
-    : FlexibleBody(name, FlexibleBody::Params{beam_data(name, p.beam, p.damping), p.q_start,
-                                              p.qd_start, p.start}),
+    : FlexibleBody(name, FlexibleBody::Params{beam_data(name, p.beam, p.damping, p.stiffening),
+                                              p.q_start, p.qd_start, p.start}),
       beam_(p.beam) {}
 
 }  // namespace flexframe

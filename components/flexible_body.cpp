@@ -45,6 +45,13 @@ void FlexibleData::prepare(const std::string& owner) {
   for (int k = 0; k < 3; ++k)
     if (u_b[k] < 0 || u_b[k] >= n || theta_b[k] < 0 || theta_b[k] >= n)
       fail("frame_b's dof indices must lie in 0 .. N-1");
+  const bool stiffening = KG[0].size() != 0 || KG[1].size() != 0 || KG[2].size() != 0;
+  for (auto& k : KG) {
+    if (!stiffening) break;
+    if (k.rows() != n || k.cols() != n) fail("KG[0..2] must all be N x N (or all empty)");
+    if (max_abs(SparseMatrixd(k - SparseMatrixd(k.transpose()))) > 1e-12 * (1.0 + max_abs(k)))
+      fail("KG must be symmetric");
+  }
   const double scale = 1.0 + max_abs(inv.K);
   if (max_abs(SparseMatrixd(inv.K - SparseMatrixd(inv.K.transpose()))) > 1e-12 * scale)
     fail("K must be symmetric");
@@ -53,6 +60,7 @@ void FlexibleData::prepare(const std::string& owner) {
   tidy(inv.mff);
   tidy(inv.K);
   tidy(C);
+  for (auto& k : KG) tidy(k);
 }
 
 FlexibleBody::FlexibleBody(const std::string& name, const Params& p) : ComponentBase(name), p_(p) {

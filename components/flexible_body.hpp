@@ -13,7 +13,8 @@
 //
 // The equations are the principle of virtual work with the point acceleration, in frame_a,
 //   ā = α + z × ū + ω × (ω × ū) + 2·ω × S·q̇ + S·q̈,   α = T_a·(a_0,a − g),
-// for δq (elastic: ∫ρ·Sᵀ·ā + K·q + C·q̇ = Q_b) and for rigid virtual motions of the whole body
+// for δq (elastic: ∫ρ·Sᵀ·ā + K·q + C·q̇ (+ K_G·q, optional) = Q_b) and for rigid virtual
+// motions of the whole body
 // (f_a + T_relᵀ·f_b = ∫ρ·ā, t_a + T_relᵀ·t_b + p_b × T_relᵀ·f_b = ∫ρ·ū × ā). Frame_b's pose
 // uses the finite relative rotation T_rel = P_z(θ3)·P_y(θ2)·P_x(θ1) of the tip rotations, and its
 // flows enter the elastic equations resolved in frame_a with that same T_rel (thesis (42)):
@@ -42,10 +43,27 @@ void multiply_add(const SparseMatrixd& A, const S* x, S* y) {
     for (int k = start[c]; k < start[c + 1]; ++k) y[row[k]] += value[k] * x[c];
 }
 
+/// y += s·A·x: multiply_add() with a scalar factor that may be an unknown (an AD scalar).
+template <class S>
+void multiply_add_scaled(const SparseMatrixd& A, const S& s, const S* x, S* y) {
+  const double* value = A.valuePtr();
+  const int* row = A.innerIndexPtr();
+  const int* start = A.outerIndexPtr();
+  for (int c = 0; c < A.outerSize(); ++c) {
+    const S sx = s * x[c];
+    for (int k = start[c]; k < start[c + 1]; ++k) y[row[k]] += value[k] * sx;
+  }
+}
+
 /// Everything a FlexibleBody needs, shared between components that use the same data.
 struct FlexibleData {
   FlexibleInvariants inv;
-  SparseMatrixd C;                      ///< damping of the deformation (N × N; empty = none)
+  SparseMatrixd C;  ///< damping of the deformation (N × N; empty = none)
+  /// Geometric stiffness per unit load parameter (N × N each; all empty = none): the elastic
+  /// equations gain K_G·q with K_G = N_b·KG[0] + α_x·KG[1] + (ω_y² + ω_z²)·KG[2], where N_b is
+  /// the x component of frame_b's force on the body, α = T_a·(a_0 − g) and ω frame_a's angular
+  /// velocity, all resolved in frame_a (a body along frame_a's x axis: beam_geometric_stiffness()).
+  std::array<SparseMatrixd, 3> KG;
   Vec3d p0_b = Vec3d::Zero();           ///< frame_b's origin in frame_a, undeformed [m]
   std::array<int, 3> u_b{}, theta_b{};  ///< dof indices of frame_b's translation and rotation
   /// Checks sizes and symmetry; drops exact zeros from the sparse matrices (they would count as
@@ -230,6 +248,13 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   multiply_add(I.mff, qdd, res);
   multiply_add(I.K, q, res);
   multiply_add(D.C, qd, res);
+  // Geometric stiffening (DynBeam `stiffening`): + K_G·q, the virtual work of the axial force
+  // N(x) = N_b − ρA·∫_x^L ā_x on the slopes, ā_x = α_x − (ω_y² + ω_z²)·x on the undeformed axis
+  // (components/beam/invariants.hpp). N_b, α and ω are unknowns: the Jacobian gets their terms.
+  if (D.KG[0].size() != 0) {
+    const S load[3] = {f_b_a(0), alpha(0), om(1) * om(1) + om(2) * om(2)};
+    for (int k = 0; k < 3; ++k) multiply_add_scaled(D.KG[k], load[k], q, res);
+  }
   // frame_b's load resolved in frame_a (thesis (42)): exact virtual work for the force; for the
   // torque exact to first order in θ, so that a load fixed in frame_a gives the linear statics
   for (int k = 0; k < 3; ++k) {

@@ -81,6 +81,23 @@ Eigen::Matrix<double, 3, 12> beam_shape(double xi, double l) {
   return S;  // torsion moves no point of the axis: its inertia is in Jr, Gr, Mr
 }
 
+Eigen::Matrix<double, 2, 12> beam_shape_slope(double xi, double l) {
+  // d/dx = (1/l)·d/dξ of the Hermite functions of beam_shape
+  const double x2 = xi * xi;
+  const double h1 = (-6 * xi + 6 * x2) / l, h2 = (6 * xi - 6 * x2) / l;
+  const double g1 = 1 - 4 * xi + 3 * x2, g2 = -2 * xi + 3 * x2;
+  Eigen::Matrix<double, 2, 12> D = Eigen::Matrix<double, 2, 12>::Zero();
+  D(0, 1) = h1;  // v'
+  D(0, 5) = g1;
+  D(0, 7) = h2;
+  D(0, 11) = g2;
+  D(1, 2) = h1;  // w', θy = −w'
+  D(1, 4) = -g1;
+  D(1, 8) = h2;
+  D(1, 10) = -g2;
+  return D;
+}
+
 Eigen::Matrix<double, 12, 12> beam_element_stiffness(const BeamSpec& b, double l) {
   const double EA = b.E * b.section.A, EIy = b.E * b.section.I_y, EIz = b.E * b.section.I_z;
   const double GK = b.G * b.section.K_v;
@@ -146,6 +163,36 @@ BeamElementInvariants beam_element_invariants(const BeamSpec& b, int j) {
   inv.mff(9, 3) += Jx * l / 6.0;
   inv.K = beam_element_stiffness(b, l);
   return inv;
+}
+
+BeamGeometricStiffness beam_element_geometric_stiffness(const BeamSpec& b, int j) {
+  check(b);
+  const double l = b.L / b.nelm, L = b.L, rhoA = b.rho * b.section.A;
+  BeamGeometricStiffness kg;
+  for (auto& k : kg) k.setZero();
+  for (int g = 0; g < 5; ++g) {
+    const double x = (j - 1 + kGaussX[g]) * l, dx = l * kGaussW[g];
+    const Eigen::Matrix<double, 2, 12> D = beam_shape_slope(kGaussX[g], l);
+    const Eigen::Matrix<double, 12, 12> DtD = D.transpose() * D;  // S_v'ᵀS_v' + S_w'ᵀS_w'
+    kg[0] += dx * DtD;                                            // per unit N_b
+    kg[1] -= dx * rhoA * (L - x) * DtD;                           // per unit α_x
+    kg[2] += dx * rhoA * 0.5 * (L * L - x * x) * DtD;             // per unit ω_y² + ω_z²
+  }
+  return kg;
+}
+
+std::array<SparseMatrixd, 3> beam_geometric_stiffness(const BeamSpec& b) {
+  check(b);
+  constexpr int kRemoved = 6;  // node 1, clamped to frame_a (as in beam_invariants)
+  std::array<TripletSink, 3> sinks;
+  for (auto& s : sinks) s.reserve(64 * static_cast<std::size_t>(b.nelm));
+  for (int j = 1; j <= b.nelm; ++j) {
+    const BeamGeometricStiffness e = beam_element_geometric_stiffness(b, j);
+    for (int k = 0; k < 3; ++k) sinks[k].add(e[k], 6 * (j - 1), kRemoved);
+  }
+  std::array<SparseMatrixd, 3> kg;
+  for (int k = 0; k < 3; ++k) kg[k] = sinks[k].matrix(6 * b.nelm);
+  return kg;
 }
 
 FlexibleInvariants beam_invariants(const BeamSpec& b) {

@@ -91,6 +91,32 @@ struct BeamElementInvariants {
 /// element (the integrands are polynomials of degree <= 6).
 BeamElementInvariants beam_element_invariants(const BeamSpec& b, int j);
 
+/// x-derivatives of the transverse rows of beam_shape() at ξ for an element of length l: row 0 is
+/// v' = ∂u_y/∂x, row 1 is w' = ∂u_z/∂x (columns as in beam_shape).
+Eigen::Matrix<double, 2, 12> beam_shape_slope(double xi, double l);
+
+/// Geometric stiffness of the axial force N(x) (tension positive) in a straight beam along x:
+/// the potential ½·∫N·(v'² + w'²)dx gives K_G = ∫N·(S_v'ᵀ·S_v' + S_w'ᵀ·S_w')dx.
+///
+/// N on the undeformed axis ū0 = (x, 0, 0). There the point acceleration of frame_a's motion
+/// (flexible_body.hpp) has the axial component ā_x = α_x − (ω_y² + ω_z²)·x: (ż × ū0)_x = 0 and
+/// (ω × (ω × ū0))_x = ω_x·(ω·ū0) − |ω|²·x. The segment [x, L] balances the cut force −N(x) at x,
+/// frame_b's force on the beam N_b (its axial component in frame_a) at L and its inertia:
+///   N(x) = N_b − ρA·∫_x^L ā_x ds = N_b − ρA·α_x·(L − x) + ρA·(ω_y² + ω_z²)·(L² − x²)/2.
+/// N is linear in the three load parameters (N_b, α_x, ω_y² + ω_z²), so K_G is too:
+///   K_G = N_b·KG[0] + α_x·KG[1] + (ω_y² + ω_z²)·KG[2],
+///   KG[0] = ∫(S_v'ᵀS_v' + S_w'ᵀS_w'),  KG[1] = −ρA·∫(L − x)·(…),  KG[2] = ρA·∫(L² − x²)/2·(…).
+/// The deformation's own inertia (S·q̈, Coriolis) is left out of N: it is a first-order,
+/// load-dependent geometric stiffness about the undeformed axis (docs/architecture.md).
+using BeamGeometricStiffness = std::array<Eigen::Matrix<double, 12, 12>, 3>;
+
+/// KG[0..2] of element j (1-based) of the beam b, x measured from frame_a (x = 0 at node 1), by
+/// 5-point Gauss quadrature (integrands of degree <= 6: S' quadratic, N quadratic in x).
+BeamGeometricStiffness beam_element_geometric_stiffness(const BeamSpec& b, int j);
+
+/// KG[0..2] of the whole beam, reduced like beam_invariants() (N × N, node 1 removed), sparse.
+std::array<SparseMatrixd, 3> beam_geometric_stiffness(const BeamSpec& b);
+
 /// Invariants of the whole beam with the tangent reference frame at frame_a: node 1's six dofs
 /// are removed, so N = 6·nelm; frame_b's dofs are the last six (u, v, w, θx, θy, θz).
 /// Memory and time are linear in nelm: the N × N matrices are assembled sparse.
