@@ -208,7 +208,7 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
   // converges on the states; the algebraic values are made exact by the output projection.
   Vector atol(N_VNew_Serial(n, ctx.get()));
   for (int i = 0; i < n; ++i)
-    NV_Ith_S(atol.get(), i) = o.atol;
+    NV_Ith_S(atol.get(), i) = dae.differential()[i] || o.algebraic_error_test ? o.atol : 1e30;
   flag |= IDASVtolerances(ida, o.rtol, atol.get());
   flag |= IDASetLinearSolver(ida, ls.get(), J.get());
   flag |= IDASetJacFn(ida, jacobian_cb);
