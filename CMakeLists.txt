@@ -73,6 +73,7 @@ add_library(flexframe_models
   models/free_fall.cpp
   models/sliding_mass.cpp
   models/pendulum_chain.cpp
+  models/spin_up.cpp
   models/thesis.cpp
   models/thesis_report.cpp)
 target_link_libraries(flexframe_models PUBLIC flexframe_core)

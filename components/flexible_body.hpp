@@ -58,14 +58,14 @@ void multiply_add_scaled(const SparseMatrixd& A, const S& s, const S* x, S* y) {
 /// Everything a FlexibleBody needs, shared between components that use the same data.
 struct FlexibleData {
   FlexibleInvariants inv;
-  SparseMatrixd C;  ///< damping of the deformation (N × N; empty = none)
+  SparseMatrixd C;                      ///< damping of the deformation (N × N; empty = none)
+  Vec3d p0_b = Vec3d::Zero();           ///< frame_b's origin in frame_a, undeformed [m]
+  std::array<int, 3> u_b{}, theta_b{};  ///< dof indices of frame_b's translation and rotation
   /// Geometric stiffness per unit load parameter (N × N each; all empty = none): the elastic
   /// equations gain K_G·q with K_G = N_b·KG[0] + α_x·KG[1] + (ω_y² + ω_z²)·KG[2], where N_b is
   /// the x component of frame_b's force on the body, α = T_a·(a_0 − g) and ω frame_a's angular
   /// velocity, all resolved in frame_a (a body along frame_a's x axis: beam_geometric_stiffness()).
   std::array<SparseMatrixd, 3> KG;
-  Vec3d p0_b = Vec3d::Zero();           ///< frame_b's origin in frame_a, undeformed [m]
-  std::array<int, 3> u_b{}, theta_b{};  ///< dof indices of frame_b's translation and rotation
   /// Checks sizes and symmetry; drops exact zeros from the sparse matrices (they would count as
   /// structural dependencies) and compresses them for multiply_add.
   /// @throws ParameterError naming `owner`.

@@ -52,6 +52,7 @@ const std::vector<ModelSpec>& models() {
     std::vector<ModelSpec> m = {pendulum_spec(), reversed_pendulum_spec(), free_fall_spec(),
                                 sliding_mass_spec(), pendulum_chain_spec()};
     for (ModelSpec& s : thesis_specs()) m.push_back(std::move(s));
+    m.push_back(spin_up_spec());
     return m;
   }();
   return all;

@@ -104,6 +104,7 @@ ModelSpec reversed_pendulum_spec();
 ModelSpec free_fall_spec();
 ModelSpec sliding_mass_spec();
 ModelSpec pendulum_chain_spec();
+ModelSpec spin_up_spec();
 /// The thesis models, their Reversed and Flipped variants, FreeBeam and the chains.
 std::vector<ModelSpec> thesis_specs();
 

@@ -2,6 +2,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -69,6 +71,35 @@ TEST(Cli, ReversedPendulumHasTheSameHistory) {
              pb = read_csv(b, {"rev.phi"}).at("rev.phi");
   ASSERT_EQ(pa.size(), pb.size());
   for (std::size_t k = 0; k < pa.size(); ++k) ASSERT_NEAR(pa[k], pb[k], 1e-9) << "row " << k;
+}
+
+TEST(Cli, FastSpinUpOfAStiffenedBeamCompletes) {
+  // the thesis's 1 m beam spun up to 200 rad/s in 0.4 s (0.77 of its first bending frequency,
+  // 258 rad/s, so it would run without stiffening too): the hub's accelerations and the beam's
+  // flows change fast, with every unknown in IDA's Newton test (solver/ida_solver.cpp)
+  const std::string csv = test::scratch(".csv");
+  const Output o = flexframe(
+      "run SpinUpBeam --set L=1 --set h=0.05 --set w=0.05 --set E=7e10 --set G=2.6e10 "
+      "--set rho=2700 --set nelm=5 --set Omega=200 --set T=0.4 --set zeta=0.02 --t-end 0.6 "
+      "--out " +
+      csv);
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto c = read_csv(csv, {"hub.w", "beam.u_b[2]"});
+  EXPECT_NEAR(c.at("time").back(), 0.6, 1e-12);
+  EXPECT_NEAR(c.at("hub.w").back(), 200.0, 1e-9);
+  // the hub drags the tip back, most at t = T/2 where θ̈ = 2Ω/T = 1000 rad/s²: nearly the static
+  // deflection 11·q0·L⁴/(120·EI) = 17.0 mm under q0 = ρA·θ̈·L (the first period, 24 ms, is short
+  // against T; the spin stiffens by 3 % there). Measured 16.5 mm; 10 % allowed
+  const std::vector<double>& t = c.at("time");
+  const std::vector<double>& v = c.at("beam.u_b[2]");
+  const double EI = 7e10 * std::pow(0.05, 4) / 12, q0 = 2700 * 0.05 * 0.05 * 1000.0;
+  const double lag = *std::min_element(v.begin(), v.end());
+  EXPECT_NEAR(-lag, 11 * q0 / (120 * EI), 0.1 * 11 * q0 / (120 * EI));
+  // after T it swings about straight (measured 1e-5 m): well under a tenth of the lag
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] > 0.4) {
+      EXPECT_LT(std::abs(v[k]), 0.1 * std::abs(lag)) << t[k];
+    }
 }
 
 TEST(Cli, StructureNamesTheStatesAndTheIndex) {
