@@ -1,14 +1,21 @@
 // Geometric stiffness of the beam's axial force (components/beam/invariants.hpp): the slopes
 // against the shape functions, one element against the classic consistent matrix, the whole beam
-// against closed-form energies of polynomial deflections, and the FlexibleData checks.
+// against closed-form energies of polynomial deflections, the FlexibleData checks, and the
+// tip-load path N_b in a beam-column against its closed form.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "components/dyn_beam.hpp"
+#include "components/fixed.hpp"
+#include "components/forces.hpp"
+#include "core/assembler.hpp"
 #include "core/errors.hpp"
+#include "solver/ida_solver.hpp"
 
 namespace flexframe {
 namespace {
+
+constexpr double kPi = 3.14159265358979323846;
 
 BeamSpec beam(int nelm) {
   BeamSpec b;  // 50 mm square, E = 70 GPa, ρ = 2700 kg/m³
@@ -113,6 +120,41 @@ TEST(GeometricStiffness, BeamDataCarriesTheMatricesOnlyWhenAsked) {
   } catch (const ParameterError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("body.data: KG"));
   }
+}
+
+/// Static tip deflection along y of the clamped thesis beam (nelm 10, with stiffening) under a
+/// world-fixed tip load (P, F, 0): an axial dead load P and a transverse F.
+double beam_column_tip(double P, double F) {
+  Model m;
+  m.add<World>("world", World::Params{Vec3d::Zero()});
+  auto& clamp = m.add<Fixed>("clamp");
+  DynBeam::Params bp;
+  bp.beam.nelm = 10;
+  bp.stiffening = true;
+  auto& beam = m.add<DynBeam>("beam", bp);
+  auto& load = m.add<WorldForce>(
+      "load",
+      WorldForce::Params{{TimeFunction::constant(P), TimeFunction::constant(F), TimeFunction()}});
+  m.connect(clamp.frame_b, beam.frame_a);
+  m.connect(beam.frame_b, load.frame_b);
+  const Dae dae = assemble(m);
+  return solve_static(dae).y[dae.find("beam.u_b[2]")];
+}
+
+TEST(GeometricStiffness, TipTensionAndCompressionGiveTheBeamColumnDeflections) {
+  // EI·v'' = F·(L − x) − P·(δ − v), v(0) = v'(0) = 0: with k = √(|P|/EI),
+  //   tension:      δ = F/P·(L − tanh(kL)/k),  compression: δ = F/|P|·(tan(kL)/k − L).
+  // P = ±P_cr/2, P_cr = π²EI/(4L²) the cantilever's buckling load: δ is 0.671 and 1.986 times
+  // F·L³/(3EI). This checks the N_b path: frame_b's axial force on the beam, tension positive.
+  const BeamSpec b;
+  const double L = b.L, EI = b.E * b.section.I_z, F = 10.0;
+  const double Pcr = kPi * kPi * EI / (4 * L * L), P = 0.5 * Pcr, k = std::sqrt(P / EI);
+  const double tension = F / P * (L - std::tanh(k * L) / k);
+  const double compression = F / P * (std::tan(k * L) / k - L);
+  // 10 cubic elements against the exact hyperbolic and trigonometric shapes: the consistent
+  // K_G's discretisation error at kL = 1.11 (measured −1.4e-7 and −4.2e-7); 1e-5 allowed
+  EXPECT_NEAR(beam_column_tip(P, F), tension, 1e-5 * tension);
+  EXPECT_NEAR(beam_column_tip(-P, F), compression, 1e-5 * compression);
 }
 
 }  // namespace
