@@ -247,7 +247,6 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   }
   multiply_add(I.mff, qdd, res);
   multiply_add(I.K, q, res);
-  multiply_add(D.C, qd, res);
   // Geometric stiffening (DynBeam `stiffening`): + K_G·q, the virtual work of the axial force
   // N(x) = N_b − ρA·∫_x^L ā_x on the slopes, ā_x = α_x − (ω_y² + ω_z²)·x on the undeformed axis
   // (components/beam/invariants.hpp). N_b, α and ω are unknowns: the Jacobian gets their terms.
@@ -255,6 +254,7 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
     const S load[3] = {f_b_a(0), alpha(0), om(1) * om(1) + om(2) * om(2)};
     for (int k = 0; k < 3; ++k) multiply_add_scaled(D.KG[k], load[k], q, res);
   }
+  multiply_add(D.C, qd, res);
   // frame_b's load resolved in frame_a (thesis (42)): exact virtual work for the force; for the
   // torque exact to first order in θ, so that a load fixed in frame_a gives the linear statics
   for (int k = 0; k < 3; ++k) {
