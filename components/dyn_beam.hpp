@@ -11,6 +11,9 @@
 // α2 [s]), as strain-rate damping ζ at f [Hz] (RayleighDamping::material, α1 = 0), or as the
 // thesis's Rayleigh fit ζ at f1 and f2 [Hz] (thesis (48), (50)); the torque port at frame_b
 // (exact_torque_port).
+// Option `stiffening` (off by default): the geometric stiffness of the axial force from frame_a's
+// motion and frame_b's axial load (components/beam/invariants.hpp, beam_geometric_stiffness), so
+// that a spinning beam stiffens instead of softening (docs/architecture.md).
 // Segments: each is linear in its own frame, so the beam's elastic rotation may grow as long as
 // each segment's stays below FlexibleBody::kRotationLimit = 0.1 rad (check_solution warns); a
 // uniformly bent beam's tip is then off by about L·θ_seg²/6. segments = 1 is the thesis's beam.
@@ -51,7 +54,8 @@ class DynBeam : public FlexibleBody {
     /// frame_b's torque as the exact-power Q_θ = H(θ)ᵀ·t_b (true) or the thesis's T_relᵀ·t_b
     /// (false; FlexibleData::exact_torque_port)
     bool exact_torque_port = true;
-    int segments = 1;  ///< FFRF sub-beams in a chain, >= 1; beam.nelm elements each
+    bool stiffening = false;  ///< add the geometric stiffness of the axial force N(x)
+    int segments = 1;         ///< FFRF sub-beams in a chain, >= 1; beam.nelm elements each
     /// initial deformation and rate, 6·nelm per segment, each in its own frame_a (or empty)
     Eigen::VectorXd q_start, qd_start;
     RootStart start;  ///< initial rigid state of frame_a, if the beam is a root
@@ -65,9 +69,11 @@ class DynBeam : public FlexibleBody {
   BeamSpec beam_;
 };
 
-/// The FlexibleData of a beam (or of one segment): invariants, damping, frame_b at the last node.
+/// The FlexibleData of a beam (or of one segment): invariants, damping, frame_b at the last node,
+/// and with `stiffening` the geometric stiffness matrices KG.
 std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const BeamSpec& b,
                                               const RayleighDamping& damping,
-                                              bool exact_torque_port = true);
+                                              bool exact_torque_port = true,
+                                              bool stiffening = false);
 
 }  // namespace flexframe

@@ -27,7 +27,8 @@
 //
 // The equations are the principle of virtual work with the point acceleration, in frame_a,
 //   ā = α + z × ū + ω × (ω × ū) + 2·ω × S·q̇ + S·q̈,   α = T_a·(a_0,a − g),
-// for δq (elastic: ∫ρ·Sᵀ·ā + K·q + C·q̇ = Q_b) and for rigid virtual motions of the whole body
+// for δq (elastic: ∫ρ·Sᵀ·ā + K·q + C·q̇ (+ K_G·q, optional) = Q_b) and for rigid virtual
+// motions of the whole body
 // (f_a + T_relᵀ·f_b = ∫ρ·ā, t_a + T_relᵀ·t_b + p_b × T_relᵀ·f_b = ∫ρ·ū × ā). Frame_b's pose
 // uses the finite relative rotation T_rel = P_z(θ3)·P_y(θ2)·P_x(θ1) of the tip rotations, and its
 // flows enter the elastic equations resolved in frame_a with that same T_rel (thesis (42)):
@@ -96,6 +97,18 @@ FrameValues<S> frame_values(const Eval<S>& x, int first) {
   return v;
 }
 
+/// y += s·A·x: multiply_add() with a scalar factor that may be an unknown (an AD scalar).
+template <class S>
+void multiply_add_scaled(const SparseMatrixd& A, const S& s, const S* x, S* y) {
+  const double* value = A.valuePtr();
+  const int* row = A.innerIndexPtr();
+  const int* start = A.outerIndexPtr();
+  for (int c = 0; c < A.outerSize(); ++c) {
+    const S sx = s * x[c];
+    for (int k = start[c]; k < start[c + 1]; ++k) y[row[k]] += value[k] * sx;
+  }
+}
+
 /// Everything a FlexibleBody needs, shared between components that use the same data.
 struct FlexibleData {
   FlexibleInvariants inv;
@@ -107,6 +120,11 @@ struct FlexibleData {
   /// thesis's (42), Q_θ = T_relᵀ·t_b, exact to first order in θ, which gives the linear static
   /// solution for a torque fixed in frame_a (what the thesis's Dymola and Abaqus tables show).
   bool exact_torque_port = true;
+  /// Geometric stiffness per unit load parameter (N × N each; all empty = none): the elastic
+  /// equations gain K_G·q with K_G = N_b·KG[0] + α_x·KG[1] + (ω_y² + ω_z²)·KG[2], where N_b is
+  /// the x component of frame_b's force on the body, α = T_a·(a_0 − g) and ω frame_a's angular
+  /// velocity, all resolved in frame_a (a body along frame_a's x axis: beam_geometric_stiffness()).
+  std::array<SparseMatrixd, 3> KG;
   /// Checks sizes and symmetry; drops exact zeros from the sparse matrices (they would count as
   /// structural dependencies) and compresses them for multiply_add.
   /// @throws ParameterError naming `owner`.
@@ -352,6 +370,13 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
   }
   multiply_add(I.mff, qdd, res);
   multiply_add(I.K, q, res);
+  // Geometric stiffening (DynBeam `stiffening`): + K_G·q, the virtual work of the axial force
+  // N(x) = N_b − ρA·∫_x^L ā_x on the slopes, ā_x = α_x − (ω_y² + ω_z²)·x on the undeformed axis
+  // (components/beam/invariants.hpp). N_b, α and ω are unknowns: the Jacobian gets their terms.
+  if (D.KG[0].size() != 0) {
+    const S load[3] = {f_b_a(0), alpha(0), om(1) * om(1) + om(2) * om(2)};
+    for (int k = 0; k < 3; ++k) multiply_add_scaled(D.KG[k], load[k], q, res);
+  }
   multiply_add(D.C, qd, res);
   // frame_b's load as generalised forces, the transpose of the maps that give frame_b's velocity
   // from q̇ (so the port's power is exact): Q_u = T_relᵀ·f_b (thesis (42)), Q_θ = Hᵀ·t_b

@@ -53,6 +53,7 @@ const std::vector<ModelSpec>& models() {
                                 sliding_mass_spec(), pendulum_chain_spec()};
     for (ModelSpec& s : thesis_specs()) m.push_back(std::move(s));
     m.push_back(end_moment_beam_spec());
+    m.push_back(spin_up_spec());
     return m;
   }();
   return all;

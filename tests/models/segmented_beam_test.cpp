@@ -85,7 +85,9 @@ std::vector<std::vector<double>> tip_history(const test::Trajectory& tr, const s
 TEST(SegmentedBeam, EqualsAChainOfSeparateBeams) {
   // the same equations: segment j's frame_b is the joint that a connect would make a node
   const SolverOptions o = test::tight(0.02, 1e-3);
-  auto seg = test::assemble_named("ForceXZTorqueXZ", {{"segments", 3}});
+  // (the same damping and torque port in both: the thesis model's defaults differ)
+  auto seg = test::assemble_named("ForceXZTorqueXZ",
+                                  {{"segments", 3}, {"material_damping", 1}, {"exact_port", 1}});
   auto chain = test::assemble_named("BeamChain", {{"k", 3}});
   const auto a = tip_history(test::simulate_into_memory(seg.dae, o), "beam");
   const auto b = tip_history(test::simulate_into_memory(chain.dae, o), "beam3");
@@ -98,9 +100,11 @@ TEST(SegmentedBeam, EqualsAChainOfSeparateBeams) {
       diff = std::max(diff, std::abs(a[k][i] - b[k][i]));
     }
   // damped, 20 outputs of a 41 Hz vibration at rtol 1e-10: only the order of the unknowns and
-  // so the rounding differ, which the error control keeps far below rtol
+  // so the rounding differ; once the step sequences part, the two runs differ by up to their
+  // global errors, a few tens of rtol (measured 1.3e-9 of the deflection with the nominal-size
+  // Newton weights, 4e-11 with none), and a different equation shows at 1e-4 or more
   EXPECT_GT(deflection, 1e-3);
-  EXPECT_LT(diff, 1e-9 * deflection) << "deflection " << deflection;
+  EXPECT_LT(diff, 1e-8 * deflection) << "deflection " << deflection;
 }
 
 TEST(SegmentedBeam, OneSegmentKeepsTheSingleBeamsNamesAndOrder) {
