@@ -105,4 +105,38 @@ double jacobian_mismatch(const Dae& dae, double t, double cj, const std::vector<
   return worst;
 }
 
+double row_scaled_jacobian_mismatch(const Dae& dae, double t, double cj,
+                                    const std::vector<double>& y, const std::vector<double>& yp) {
+  const int n = dae.size();
+  auto ws = dae.make_workspace();
+  std::vector<double> values(dae.nnz());
+  dae.jacobian(t, cj, y.data(), yp.data(), values.data(), ws);
+  Eigen::MatrixXd ad = Eigen::MatrixXd::Zero(n, n), fd(n, n);
+  for (int c = 0; c < n; ++c)
+    for (int p = dae.column_start()[c]; p < dae.column_start()[c + 1]; ++p)
+      ad(dae.row_index()[p], c) = values[p];
+  std::vector<double> yplus(y), ypplus(yp), yminus(y), ypminus(yp), rp(n), rm(n);
+  for (int c = 0; c < n; ++c) {
+    const double h = 1e-6 * (1.0 + std::abs(y[c]));
+    const bool d = dae.differential()[c];
+    yplus[c] += h;
+    yminus[c] -= h;
+    if (d) {
+      ypplus[c] += cj * h;
+      ypminus[c] -= cj * h;
+    }
+    dae.residual(t, yplus.data(), ypplus.data(), rp.data(), ws);
+    dae.residual(t, yminus.data(), ypminus.data(), rm.data(), ws);
+    for (int r = 0; r < n; ++r) fd(r, c) = (rp[r] - rm[r]) / (2 * h);
+    yplus[c] = yminus[c] = y[c];
+    ypplus[c] = ypminus[c] = yp[c];
+  }
+  double worst = 0.0;
+  for (int r = 0; r < n; ++r) {
+    const double scale = std::max(1.0, fd.row(r).cwiseAbs().maxCoeff());
+    worst = std::max(worst, (ad.row(r) - fd.row(r)).cwiseAbs().maxCoeff() / scale);
+  }
+  return worst;
+}
+
 }  // namespace flexframe::test

@@ -75,4 +75,10 @@ std::vector<double> downward_zero_crossings(const std::vector<double>& t,
 double jacobian_mismatch(const Dae& dae, double t, double cj, const std::vector<double>& y,
                          const std::vector<double>& yp);
 
+/// As jacobian_mismatch(), but each row's difference relative to the largest |J_fd| of that row
+/// (1 for an empty row): rows of very different sizes (a beam's elastic rows carry E·I ~ 1e4
+/// next to kinematic rows of order 1) are each compared on their own scale.
+double row_scaled_jacobian_mismatch(const Dae& dae, double t, double cj,
+                                    const std::vector<double>& y, const std::vector<double>& yp);
+
 }  // namespace flexframe::test

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <random>
 
 #include "components/dyn_beam.hpp"
 #include "components/fixed.hpp"
@@ -243,6 +244,43 @@ TEST(BeamDynamics, ForceXZTorqueXZSettlesOnTheLinearStaticSolution) {
   // the closed forms are given to 7 digits; the damped transient has decayed below 1e-6 by 1 s
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(tr(names[i], k) / closed[i], 1.0, 1e-5) << names[i];
 }
+
+}  // namespace
+}  // namespace flexframe
+
+namespace flexframe {
+namespace {
+
+class BeamJacobian : public ::testing::TestWithParam<std::pair<const char*, test::Params>> {};
+
+TEST_P(BeamJacobian, MatchesRowScaledCentralDifferencesWithTheRealMaterial) {
+  // the aluminium beam itself, not a softened one: its elastic rows carry E·A/l ~ 1e9 beside
+  // kinematic rows of order 1, so each row is compared on its own scale
+  auto a = test::assemble_named(GetParam().first, GetParam().second);
+  const int n = a.dae.size();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> y = a.dae.start(), yp(n);
+  for (int i = 0; i < n; ++i) {
+    y[i] += (a.dae.differential()[i] ? 0.02 : 0.3) * u(rng);  // deformations of a few cm/rad
+    yp[i] = u(rng);
+  }
+  // central differences with h = 1e-6·(1 + |y|): truncation ~1e-12 and rounding ~1e-10 of a
+  // row's largest entry (eps·|terms|/h with terms ~1e8·|J|·h); 1e-7 leaves margin, and a
+  // missing or wrong term is of order 1e-3 or more (measured: at most 3.6e-10)
+  for (double cj : {0.0, 1.0, 1e4})
+    EXPECT_LT(test::row_scaled_jacobian_mismatch(a.dae, 0.013, cj, y, yp), 1e-7) << "cj = " << cj;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Models, BeamJacobian,
+    ::testing::Values(std::pair<const char*, test::Params>{"ForceXZTorqueXZ", {}},
+                      std::pair<const char*, test::Params>{"ForceXZTorqueXZFlipped", {}},
+                      std::pair<const char*, test::Params>{"FreeBeam", {}},
+                      std::pair<const char*, test::Params>{"TwoBeamsAndBody", {}},
+                      std::pair<const char*, test::Params>{"SpinUpBeam", {{"nelm", 2.0}}},
+                      std::pair<const char*, test::Params>{"EndMomentBeam", {{"segments", 2.0}}}),
+    [](const auto& info) { return std::string(info.param.first); });
 
 }  // namespace
 }  // namespace flexframe

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "components/dyn_beam.hpp"
 #include "components/fixed.hpp"
 #include "components/fixed_translation.hpp"
 #include "components/prismatic.hpp"
@@ -208,6 +209,36 @@ TEST(PrismaticKinematics, FrameALevelsAreConsistentWhenRootedAtFrameB) {
   for (double t : kTimes)
     expect_consistent_levels(
         [](double s) { return joint_solution<Prismatic>(prismatic_params(), false, s); }, t);
+}
+
+/// A DynBeam's frame_b with frame_a on the reference motion and every deformation dof moving as
+/// q_i(t) = a_i·sin(ω_i·t + φ_i), large enough (tip rotations up to 0.4 rad) that the Cardan
+/// chain's nonlinear terms show: frame_b's three levels must be derivatives of each other.
+Motion beam_solution(int segments, double t) {
+  DynBeam::Params p;
+  p.beam.nelm = 2;
+  p.segments = segments;
+  DynBeam beam("beam", p);
+  Harness h(beam, false);
+  const std::string prefix = segments > 1 ? "segment[" : "";
+  for (int s = 1; s <= segments; ++s) {
+    const std::string seg = segments > 1 ? prefix + std::to_string(s) + "]." : "";
+    for (int i = 1; i <= 12; ++i) {
+      const double a = (i % 6 >= 3 || i % 6 == 0 ? 0.4 : 0.05) / segments, w = 0.9 + 0.13 * i,
+                   ph = 0.3 * i + s;
+      const double q = a * std::sin(w * t + ph), qd = a * w * std::cos(w * t + ph),
+                   qdd = -a * w * w * std::sin(w * t + ph);
+      h.set_internal(seg + "q[" + std::to_string(i) + "]", q, qd);
+      h.set_internal(seg + "qd[" + std::to_string(i) + "]", qd, qdd);
+    }
+  }
+  h.set(beam.frame_a, reference_motion(t));
+  std::vector<const Frame*> unknown{&beam.frame_b};
+  return h.solve(unknown, t)[0];
+}
+
+TEST(DynBeamKinematics, FrameBLevelsAreConsistent) {
+  for (double t : kTimes) expect_consistent_levels([](double s) { return beam_solution(1, s); }, t);
 }
 
 TEST(FixedTranslationKinematics, BothDirectionsAreConsistent) {

@@ -24,11 +24,19 @@ TEST(ThesisReport, SteadyStatesAreTheLinearStaticSolution) {
 }
 
 TEST(ThesisReport, DampingCalibrationReproducesDymolasFirstAmplitude) {
+  int checked = 0;
   for (const ThesisRow& r : report().rows) {
     if (r.table == "4 first amplitude" && r.quantity == "translation y") {
       EXPECT_NEAR(r.flexframe / r.dymola, 1.0, 1e-4);  // calibrated at rtol 1e-9, run at 1e-7
+      ++checked;
     }
   }
+  EXPECT_EQ(checked, 1);  // the row exists: a renamed row must not pass by comparing nothing
+}
+
+TEST(ThesisReport, HasEveryRowOfTablesFourToSixAndTheReactions) {
+  // 6 + 6 (table 4), 4 + 4 (table 5), 3 (table 6), 6 (reactions)
+  EXPECT_EQ(report().rows.size(), 29u);
 }
 
 TEST(ThesisReport, FirstAmplitudesAndTranslationAmplitudesWithinThreePercentOfDymola) {
