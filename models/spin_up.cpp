@@ -8,6 +8,7 @@
 // chain beam1 … beamk of DynBeams of L/k each (until DynBeam has a `segments` option of its own,
 // the chain stands for it), each of nelm elements. The tip deflection in the hub frame is
 // beam.u_b (segments = 1), or T_hub·(r_0(beamk.frame_b) − r_0(hub.frame_b)) − (L, 0, 0).
+#include <algorithm>
 #include <cmath>
 
 #include "components/dyn_beam.hpp"
@@ -27,6 +28,7 @@ const double kKaneH = std::sqrt(12.0 * kKaneI / kKaneA);
 const double kKaneW = kKaneA / kKaneH;
 
 // β1·L of the first clamped-free bending mode: cos(βL)·cosh(βL) = −1
+constexpr double kPi = 3.14159265358979323846;
 constexpr double kBeta1L = 1.875104068711961;
 
 void build_spin_up(Model& m, const ParamValues& p) {
@@ -49,7 +51,15 @@ void build_spin_up(Model& m, const ParamValues& p) {
   // whole beam, ω1 = (β1·L)²·√(EI_z/(ρA·L⁴)), so that cutting the beam does not change it
   const double L = p("L"), EI = p("E") * b.beam.section.I_z, rhoA = p("rho") * b.beam.section.A;
   const double w1 = kBeta1L * kBeta1L * std::sqrt(EI / (rhoA * L * L * L * L));
-  b.damping = RayleighDamping{0.0, 2.0 * p("zeta") / w1};
+  if (p.count("material_damping") == 1) {
+    b.damping = RayleighDamping{0.0, 2.0 * p("zeta") / w1};
+  } else {  // the thesis's Rayleigh fit, ζ at the first bending and first torsion modes (the
+    // torsion mode of a slender beam lies far above; the max only keeps f2 > f1 for any input)
+    const CrossSection& c = b.beam.section;
+    const double wt = kPi / (2.0 * L) * std::sqrt(p("G") * c.K_v / (p("rho") * (c.I_y + c.I_z)));
+    b.damping =
+        RayleighDamping::from_ratio(p("zeta"), w1 / (2 * kPi), std::max(wt, 2 * w1) / (2 * kPi));
+  }
   b.stiffening = p.count("stiffening") == 1;
   const Frame* previous = &hub.frame_b;
   for (int i = 1; i <= k; ++i) {
@@ -84,12 +94,18 @@ ModelSpec spin_up_spec() {
            {"nelm", 10.0, "1", "beam elements per segment", ParamRange::count(1, 1000)},
            {"segments", 1.0, "1", "beams in the chain (1: one beam named beam)",
             ParamRange::count(1, 1000)},
+           {"material_damping", 1.0, "1",
+            "1: strain-rate damping C = a2*K, zeta at the first bending mode (a material "
+            "property); 0: the thesis's Rayleigh fit relative to frame_a, zeta at the first "
+            "bending and first torsion modes",
+            ParamRange::count(0, 1)},
            {"stiffening", 1.0, "1", "geometric stiffening of each beam (1) or not (0)",
             ParamRange::count(0, 1)},
            // Kane's beam is undamped. 0.5 % at the first mode lets transients decay (over
            // 1/(ζ·ω1) ≈ 70 s) without changing the quasi-static lag of the smooth spin-up, and
            // damps the axial and higher bending modes (ζ_i = ζ·ω_i/ω1) that BDF need not resolve
-           {"zeta", 0.005, "1", "strain-rate damping ratio at the first bending mode",
+           {"zeta", 0.005, "1",
+            "damping ratio at the first bending mode (and first torsion, material_damping = 0)",
             ParamRange::between(0.0, 10.0)}},
           o,
           build_spin_up};

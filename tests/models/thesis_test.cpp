@@ -192,3 +192,36 @@ TEST(TwoBeamsAndBody, RunsWhereDymolaCrashedAndSettlesOnItsStaticEquilibrium) {
 
 }  // namespace
 }  // namespace flexframe
+
+namespace flexframe {
+namespace {
+
+TEST(MaterialDamping, EveryBeamModelTakesTheSwitchWithItsDocumentedDefault) {
+  // 0 for the seven thesis tests and their Reversed variants (the calibrated Rayleigh damping of
+  // the thesis), 1 for every other model with a beam
+  const std::vector<std::string> thesis = {"ForceXZTorqueXZ", "ForceYGTorqueY", "TranslationX",
+                                           "TranslationY",    "TranslationZ",   "ReactionForces",
+                                           "ReactionTorques"};
+  int beams = 0;
+  for (const ModelSpec& m : models()) {
+    auto has = [&](const char* name) {
+      for (const ParamSpec& p : m.params)
+        if (p.name == name) return true;
+      return false;
+    };
+    if (!has("nelm")) continue;
+    ++beams;
+    bool is_thesis = false;
+    for (const std::string& t : thesis) is_thesis |= m.name == t || m.name == t + "Reversed";
+    for (const ParamSpec& p : m.params) {
+      if (p.name == "material_damping") {
+        EXPECT_EQ(p.value, is_thesis ? 0.0 : 1.0) << m.name;
+      }
+    }
+    EXPECT_TRUE(has("material_damping")) << m.name;
+  }
+  EXPECT_GE(beams, 14 + 7);  // the thesis tests with their Reversed variants, and the others
+}
+
+}  // namespace
+}  // namespace flexframe
