@@ -211,11 +211,23 @@ std::pair<std::vector<std::string>, std::vector<int>> select_outputs(
     names.push_back(n);
     vars.push_back(dae.output_variables()[k]);
   }
-  for (std::size_t p = 0; p < patterns.size(); ++p)
-    if (!used[p])
-      throw ff::ParameterError("--vars '" + patterns[p] +
-                               "': matches no variable; names look like rev.phi, "
-                               "body.frame_a.r_0[1] ('*' matches any run of characters)");
+  for (std::size_t p = 0; p < patterns.size(); ++p) {
+    if (used[p]) continue;
+    // examples from this model: its first output and its last frame position
+    const auto& all = dae.output_names();
+    std::string examples = all.empty() ? std::string("(none)") : all.front();
+    for (auto n = all.rbegin(); n != all.rend(); ++n)
+      if (n->find(".r_0[1]") != std::string::npos) {
+        if (*n != examples) examples += ", " + *n;
+        break;
+      }
+    const std::string comma = patterns[p].find(',') != std::string::npos
+                                  ? "; patterns are separated by spaces, not commas"
+                                  : "";
+    throw ff::ParameterError("--vars '" + patterns[p] + "': matches no variable" + comma +
+                             "; names in this model look like " + examples +
+                             " ('*' matches any run of characters)");
+  }
   return {names, vars};
 }
 

@@ -137,6 +137,10 @@ void FlexibleBody::declare(Declaration& d) {
     out_u_ = d.equations("out_u_b", 3, EqKind::kInternal);
     out_theta_ = d.equations("out_theta_b", 3, EqKind::kInternal);
   }
+  energy_vars_.local = d.variable("E_kin", "J", 0.0).local;
+  d.variable("E_el", "J", 0.0);
+  d.variable("E_pot", "J", 0.0);
+  energy_ = d.equations("energy", 3, EqKind::kInternal);
   const std::size_t size = (3 + 9 + 9 + 1) * static_cast<std::size_t>(n);
   scratch_d_.assign(size, 0.0);
   scratch_dual_.assign(size, Dual(0.0));

@@ -24,6 +24,8 @@
 // 6 outputs; n > 1 adds 6 for the whole body's outputs, named "segment[j].elastic[i]" and so on:
 // n·(2N + 36) (+ 6), for n·(2N + 6) + 30·(n − 1) (+ 6) internal unknowns plus frame_b's 24
 // potentials and frame_a's 6 flows, as in a chain of n separate bodies; as root 31 more.
+// Energy outputs (3 more variables and equations): E_kin, E_el = ½·qᵀ·K·q and E_pot (gravity)
+// of the whole body [J], summed over its segments.
 //
 // The equations are the principle of virtual work with the point acceleration, in frame_a,
 //   ā = α + z × ū + ω × (ω × ū) + 2·ω × S·q̇ + S·q̈,   α = T_a·(a_0,a − g),
@@ -172,10 +174,11 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
     FrameEqs kin_b;
     Eqs f, t, der_q, elastic, out_u, out_theta;
   };
-  /// The equations of one segment between a and b (flows acting on this segment).
+  /// The equations of one segment between a and b (flows acting on this segment); adds the
+  /// segment's kinetic, elastic and gravitational energy to `energy`.
   template <class S>
   void segment_equations(const Eval<S>& x, Residual<S>& r, const Segment& s,
-                         const FrameValues<S>& a, const FrameValues<S>& b) const;
+                         const FrameValues<S>& a, const FrameValues<S>& b, Vec3<S>& energy) const;
   /// u_b and theta_b of the whole body, from its frames (segments > 1).
   template <class S>
   void body_outputs(const Eval<S>& x, Residual<S>& r) const;
@@ -184,6 +187,8 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   std::vector<int> joints_;    // first local variable of joint j + 1 (after segment j + 1)
   Vars<3> u_out_, theta_out_;  // the whole body's, segments > 1
   Eqs out_u_, out_theta_;
+  Vars<3> energy_vars_;  // E_kin, E_el, E_pot of the whole body
+  Eqs energy_;
   RootVars root_;
   // scratch for one segment's residual (sized in declare, so evaluation does not allocate); one
   // set per scalar type: a FlexibleBody is evaluated by one thread at a time
@@ -211,16 +216,18 @@ void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
   // segment j + 1 runs from joint j to joint j + 1; joint 0 is frame_a, joint n is frame_b
   const int last = p_.segments - 1;
   FrameValues<S> a = frame_values(x, frame_a.local());
+  Vec3<S> energy = Vec3<S>::Zero();
   for (int j = 0; j < last; ++j) {
     const FrameValues<S> joint = frame_values(x, joints_[j]);
     FrameValues<S> b = joint;  // the joint's flows act on the next segment, their negative here
     b.f = -joint.f;
     b.t = -joint.t;
-    segment_equations(x, r, segments_[j], a, b);
+    segment_equations(x, r, segments_[j], a, b, energy);
     a = joint;
   }
-  segment_equations(x, r, segments_[last], a, frame_values(x, frame_b.local()));
+  segment_equations(x, r, segments_[last], a, frame_values(x, frame_b.local()), energy);
   if (last > 0) body_outputs(x, r);
+  r.set(energy_, Vec3<S>(x(energy_vars_) - energy));  // E_kin, E_el, E_pot: sums over segments
 }
 
 template <class S>
@@ -242,7 +249,8 @@ void FlexibleBody::body_outputs(const Eval<S>& x, Residual<S>& r) const {
 
 template <class S>
 void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Segment& s,
-                                     const FrameValues<S>& a, const FrameValues<S>& b) const {
+                                     const FrameValues<S>& a, const FrameValues<S>& b,
+                                     Vec3<S>& energy) const {
   const FlexibleData& D = *p_.data;
   const FlexibleInvariants& I = D.inv;
   const int n = I.n;
@@ -353,6 +361,28 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
                                  Gqdd + om.cross(h_r);
   r.set(s.f, Vec3<S>(a.f + f_b_a - inertia_force));
   r.set(s.t, Vec3<S>(a.t + t_b_a + p_b.cross(f_b_a) - inertia_torque));
+
+  // ---- energy, in frame_a: a point moves with v_a + ω × ū + S·q̇, v_a = T_a·v_0,a, so
+  // E_kin = ½m|v_a|² + v_a·(ω × ∫ρū + ∫ρS·q̇) + ½ωᵀJω + ω·∫ρ ū × u̇ + ½q̇ᵀm_ff q̇ + ½ωᵀJrω + ωᵀGr·q̇,
+  // E_el = ½qᵀKq, E_pot = −g·(m·r_a + T_aᵀ·∫ρū)
+  {
+    const Vec3<S> v_a = T_a * a.v_0;
+    Vec3<S> eps_D;  // ∫ρ·ū × u̇
+    eps_D << Dm(1, 2) - Dm(2, 1), Dm(2, 0) - Dm(0, 2), Dm(0, 1) - Dm(1, 0);
+    S kin = 0.5 * I.m * v_a.squaredNorm() + v_a.dot(Vec3<S>(om.cross(St) + Sqd)) +
+            0.5 * om.dot(Vec3<S>(J * om)) + om.dot(eps_D) + 0.5 * om.dot(Vec3<S>(I.Jr * om)) +
+            om.dot(Gqd);
+    S el(0.0);
+    for (int c = 0; c < I.mff.outerSize(); ++c)
+      for (SparseMatrixd::InnerIterator it(I.mff, c); it; ++it)
+        kin += 0.5 * it.value() * qd[it.row()] * qd[c];
+    for (int c = 0; c < I.K.outerSize(); ++c)
+      for (SparseMatrixd::InnerIterator it(I.K, c); it; ++it)
+        el += 0.5 * it.value() * q[it.row()] * q[c];
+    energy(0) += kin;
+    energy(1) += el;
+    energy(2) -= g_.cast<S>().dot(Vec3<S>(I.m * a.r_0 + T_a.transpose() * St));
+  }
 
   // ---- elastic equations: ∫ρ·Sᵀ·ā + K·q + C·q̇ − Q_b = 0
   const Mat3<S> Mz = skew<S>(zz) + skew<S>(om) * skew<S>(om);  // z × ū + ω × (ω × ū) = M·ū

@@ -1,6 +1,7 @@
 // components/forces.hpp — external forces and torques on one frame, driven by time functions.
 //
-// Frames: frame_b (the point of application). No kinematic relation. Equations: 6 flow.
+// Frames: frame_b (the point of application). No kinematic relation. Equations: 6 flow, and
+// `power` [W], the power the load delivers to what frame_b is connected to (F·v or τ·ω).
 // Sign convention (Modelica): the load acts on whatever frame_b is connected to, so the component's
 // own cut force is its negative: frame_b.f = −(load resolved in frame_b).
 //   WorldForce   force F(t) resolved in world:   f_b = −T_b·F,  t_b = 0
@@ -47,15 +48,21 @@ class Load : public ComponentBase<Load<IsTorque, InWorld>> {
     const Vec3<S> loaded = IsTorque ? x.t(frame_b) : x.f(frame_b);
     r.set(loaded_, Vec3<S>(loaded + load_b));  // cut flow = −load
     r.set(other_, other);                      // the other flow is zero
+    // power delivered: load · (v_0 or w of frame_b), both resolved in frame_b
+    const Vec3<S> rate = IsTorque ? x.w(frame_b) : Vec3<S>(x.T(frame_b) * x.v_0(frame_b));
+    r.set(power_eq_, S(x(power_) - load_b.dot(rate)));
   }
 
  private:
   void declare(Declaration& d) override {
     loaded_ = d.equations(IsTorque ? "flow.t" : "flow.f", 3, EqKind::kFlow);
     other_ = d.equations(IsTorque ? "flow.f" : "flow.t", 3, EqKind::kFlow);
+    power_ = d.variable("power", "W", 0.0);
+    power_eq_ = d.equations("power", 1, EqKind::kInternal);
   }
   Params p_;
-  Eqs loaded_, other_;
+  Eqs loaded_, other_, power_eq_;
+  Var power_;
 };
 
 using WorldForce = Load<false, true>;

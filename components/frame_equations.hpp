@@ -68,4 +68,18 @@ void newton_euler(const Eval<S>& x, const Frame& a, const MassProperties& p, con
   t = p.I * z + w.cross(Vec3<S>(p.I * w)) + r_cm.cross(f);
 }
 
+/// Kinetic and gravitational energy of a rigid body on frame `a` [J]:
+/// E_kin = ½·m·|v_CM|² + ½·wᵀ·I·w (w and I in frame_a, I about the CM), E_pot = −m·g·r_CM (world).
+template <class S>
+Vec2<S> rigid_energy(const Eval<S>& x, const Frame& a, const MassProperties& p, const Vec3d& g_W) {
+  const Mat3<S> T = x.T(a);
+  const Vec3<S> w = x.w(a), r_cm = p.r_CM.cast<S>();
+  const Vec3<S> v_cm = x.v_0(a) + T.transpose() * w.cross(r_cm);  // world
+  const Vec3<S> r_cm_W = x.r_0(a) + T.transpose() * r_cm;
+  Vec2<S> e;
+  e(0) = 0.5 * p.m * v_cm.squaredNorm() + 0.5 * w.dot(Vec3<S>(p.I * w));
+  e(1) = -p.m * g_W.cast<S>().dot(r_cm_W);
+  return e;
+}
+
 }  // namespace flexframe

@@ -21,12 +21,22 @@ RigidBody::RigidBody(const std::string& name, const Params& p) : ComponentBase(n
   potential_root(frame_a);
 }
 
+namespace {
+/// E_kin [J] and E_pot [J] (gravitational), two explicit outputs.
+void declare_energy(Declaration& d, Vars<2>& vars, Eqs& eqs) {
+  vars.local = d.variable("E_kin", "J", 0.0).local;
+  d.variable("E_pot", "J", 0.0);
+  eqs = d.equations("energy", 2, EqKind::kInternal);
+}
+}  // namespace
+
 void RigidBody::declare(Declaration& d) {
   check_mass_properties(*this, p_.mass);
   g_ = d.gravity();
   if (d.root()) root_ = declare_root(d, *this, p_.start);
   f_ = d.equations("newton", 3, EqKind::kFlow);
   t_ = d.equations("euler", 3, EqKind::kFlow);
+  declare_energy(d, energy_vars_, energy_);
 }
 
 BodyShape::BodyShape(const std::string& name, const Params& p) : ComponentBase(name), p_(p) {
@@ -42,6 +52,7 @@ void BodyShape::declare(Declaration& d) {
   kin_b_ = declare_frame_equations(d, "kin");
   f_ = d.equations("newton", 3, EqKind::kFlow);
   t_ = d.equations("euler", 3, EqKind::kFlow);
+  declare_energy(d, energy_vars_, energy_);
 }
 
 RigidBody::RigidBody(const std::string& name) : RigidBody(name, Params{}) {}

@@ -5,7 +5,8 @@
 // When the assembler makes the body a root — its tree has no World or Fixed — it owns the rigid
 // states r_0[3] [m], Q[4] (unit quaternion, vector part first), v_0[3] [m/s], w_a[3] [rad/s,
 // resolved in frame_a] and contributes 24 kinematic equations for frame_a plus 7 state equations.
-// Equations: RigidBody 6 (Newton–Euler), as root 37; BodyShape 24 + 6, as root 61.
+// Equations: RigidBody 6 (Newton–Euler) + 2, as root 39; BodyShape 24 + 6 + 2, as root 63. The 2
+// are the outputs E_kin = ½·m·|v_CM|² + ½·wᵀ·I·w and E_pot = −m·g·r_CM [J].
 // Sign convention: frame flows act on the body: frame_a.f = m·(a_CM − g) minus what frame_b takes.
 #pragma once
 
@@ -67,6 +68,7 @@ class RigidBody : public ComponentBase<RigidBody> {
     newton_euler(x, frame_a, p_.mass, g_, f, t);
     r.set(f_, Vec3<S>(x.f(frame_a) - f));  // frame_a.f = m·(a_CM − g) in frame_a
     r.set(t_, Vec3<S>(x.t(frame_a) - t));  // frame_a.t = I·z + w × I·w + r_CM × f
+    r.set(energy_, Vec2<S>(x(energy_vars_) - rigid_energy(x, frame_a, p_.mass, g_)));
   }
 
  private:
@@ -74,7 +76,8 @@ class RigidBody : public ComponentBase<RigidBody> {
   Params p_;
   Vec3d g_ = Vec3d::Zero();
   RootVars root_;
-  Eqs f_, t_;
+  Eqs f_, t_, energy_;
+  Vars<2> energy_vars_;  // E_kin, E_pot
 };
 
 class BodyShape : public ComponentBase<BodyShape> {
@@ -101,6 +104,7 @@ class BodyShape : public ComponentBase<BodyShape> {
     const Vec3<S> f_b = x.f(frame_b);            // same orientation as frame_a
     r.set(f_, Vec3<S>(x.f(frame_a) + f_b - f));  // f_a + f_b = m·(a_CM − g)
     r.set(t_, Vec3<S>(x.t(frame_a) + x.t(frame_b) + p_.r_AB.cast<S>().cross(f_b) - t));
+    r.set(energy_, Vec2<S>(x(energy_vars_) - rigid_energy(x, frame_a, p_.mass, g_)));
   }
 
  private:
@@ -109,7 +113,8 @@ class BodyShape : public ComponentBase<BodyShape> {
   Vec3d g_ = Vec3d::Zero();
   RootVars root_;
   FrameEqs kin_b_;
-  Eqs f_, t_;
+  Eqs f_, t_, energy_;
+  Vars<2> energy_vars_;  // E_kin, E_pot
 };
 
 }  // namespace flexframe

@@ -20,6 +20,8 @@ template <class S>
 using Mat3 = Eigen::Matrix<S, 3, 3>;
 template <class S>
 using Vec4 = Eigen::Matrix<S, 4, 1>;
+template <class S>
+using Vec2 = Eigen::Matrix<S, 2, 1>;
 
 using Vec3d = Vec3<double>;
 using Mat3d = Mat3<double>;

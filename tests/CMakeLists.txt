@@ -40,6 +40,7 @@ flexframe_test(models thesis_report)
 flexframe_test(models solver_robustness)
 flexframe_test(models segmented_beam)
 flexframe_test(models spin_up)
+flexframe_test(models energy)
 foreach(name cli bad_input random_inputs validity_cli)
   flexframe_test(app ${name})
   target_compile_definitions(${name}_test PRIVATE FLEXFRAME_EXE="$<TARGET_FILE:flexframe>")
@@ -59,4 +60,4 @@ add_test(NAME StructureAtNelm1000FitsIn256MB
   COMMAND sh -c "ulimit -v 262144 && exec \"$1\" structure ForceXZTorqueXZ --set nelm=1000"
           sh $<TARGET_FILE:flexframe>)
 set_tests_properties(StructureAtNelm1000FitsIn256MB PROPERTIES LABELS "app;memory-limit"
-  PASS_REGULAR_EXPRESSION "unknowns:  12114")
+  PASS_REGULAR_EXPRESSION "unknowns:  12119")

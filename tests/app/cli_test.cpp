@@ -17,6 +17,7 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 using Output = test::CliOutput;
 using test::slurp;
@@ -163,6 +164,11 @@ TEST(Cli, VarsSelectsColumns) {
   EXPECT_EQ(header,
             "time,rev.phi,rev.tau,body.frame_a.r_0[1],body.frame_a.r_0[2],body.frame_a.r_0[3]");
   EXPECT_THAT(flexframe("run Pendulum --vars 'nothing*'").err, HasSubstr("matches no variable"));
+  // the hint names this model's own variables, and a comma-separated list is called out
+  const std::string beam = flexframe("run ForceXZTorqueXZ --vars 'beam.E_*,x'").err;
+  EXPECT_THAT(beam, HasSubstr("separated by spaces"));
+  EXPECT_THAT(beam, HasSubstr(".frame_b.r_0[1]"));
+  EXPECT_THAT(beam, Not(HasSubstr("rev.phi")));
 }
 
 TEST(Cli, ThesisPrintsTheTablesAndDrawsTheFigures) {

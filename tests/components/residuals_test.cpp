@@ -101,6 +101,8 @@ TEST(RigidBodyResidual, CentripetalForceOfASpinningOffsetMass) {
   // the frame's origin accelerates upwards at g, cancelling gravity; f = −m·ω²·r toward the axis
   x.set("frame_a.a_0", Vec3d(0, -9.81, 0));
   x.set("frame_a.f", Vec3d(-2.0 * 16.0 * 1.5, 0, 0));
+  // the CM moves at ω·r = 6 m/s: E_kin = ½·m·6² = 36 J; it sits level with frame_a: E_pot = 0
+  x["E_kin"] = 36.0;
   EXPECT_LT(x.max_residual(), 1e-12);
 }
 
@@ -136,6 +138,10 @@ TEST(LoadResidual, FrameTorqueActsInItsOwnFrame) {
   x.set_T("frame_b", axis_rotation(Vec3d(0, 1, 0), 1.0));  // orientation does not matter
   x.set("frame_b.t", Vec3d(-2.0, 0, 0));                   // τ(0.25 s) = 2·sin(π/2)
   EXPECT_LT(x.max_residual(0.25), 1e-15);
+  // turning at w = (3, 1, 0) rad/s in frame_b, the torque (2, 0, 0) N·m delivers τ·w = 6 W
+  x.set("frame_b.w", Vec3d(3.0, 1.0, 0));
+  x["power"] = 6.0;
+  EXPECT_LT(x.max_residual(0.25), 1e-14);
 }
 
 TEST(TimeFunctions, DerivativesAreExact) {

@@ -76,7 +76,8 @@ double assembly_peak_bytes(int nelm) {
   g_peak = before;
   {
     auto a = test::assemble_named("ForceXZTorqueXZ", {{"nelm", nelm}});
-    EXPECT_EQ(a.dae.size(), 12 * nelm + 114);  // q and qd per dof, and the frames' variables
+    // q and qd per dof, the frames' variables, the beam's 3 energies and the 2 loads' power
+    EXPECT_EQ(a.dae.size(), 12 * nelm + 119);
   }
   return static_cast<double>(g_peak.load() - before);
 }

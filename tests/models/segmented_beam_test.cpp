@@ -124,6 +124,7 @@ TEST(SegmentedBeam, OneSegmentKeepsTheSingleBeamsNamesAndOrder) {
   add(want_vars, "qd", n);
   add(want_vars, "u_b", 3);
   add(want_vars, "theta_b", 3);
+  for (const char* energy : {"beam.E_kin", "beam.E_el", "beam.E_pot"}) want_vars.push_back(energy);
   for (const char* block :
        {"kin.r_0", "kin.R.T", "kin.v_0", "kin.w", "kin.a_0", "kin.z", "balance.f", "balance.t"})
     add(want_eqs, block, std::string(block) == "kin.R.T" ? 9 : 3);
@@ -131,6 +132,7 @@ TEST(SegmentedBeam, OneSegmentKeepsTheSingleBeamsNamesAndOrder) {
   add(want_eqs, "elastic", n);
   add(want_eqs, "out_u_b", 3);
   add(want_eqs, "out_theta_b", 3);
+  add(want_eqs, "energy", 3);
   EXPECT_EQ(vars, want_vars);
   EXPECT_EQ(eqs, want_eqs);
 }
@@ -140,9 +142,9 @@ TEST(SegmentedBeam, DeclaresTheEquationsOfAChain) {
   const Component& beam = *a.model->find("beam");
   const int n = 3, N = 12;
   // per segment 2N + 36, plus the whole beam's 6 outputs; per segment 2N + 6 unknowns, 30 per
-  // joint, 6 outputs: 30 fewer, frame_b's 24 potentials and frame_a's 6 flows
-  EXPECT_EQ(beam.n_equations(), n * (2 * N + 36) + 6);
-  EXPECT_EQ(beam.n_internal(), n * (2 * N + 6) + 30 * (n - 1) + 6);
+  // joint, 6 outputs: 30 fewer, frame_b's 24 potentials and frame_a's 6 flows; 3 energies
+  EXPECT_EQ(beam.n_equations(), n * (2 * N + 36) + 6 + 3);
+  EXPECT_EQ(beam.n_internal(), n * (2 * N + 6) + 30 * (n - 1) + 6 + 3);
   EXPECT_GE(a.dae.try_find("beam.segment[3].q[12]"), 0);
   EXPECT_GE(a.dae.try_find("beam.joint[2].R.T[3,3]"), 0);
   EXPECT_GE(a.dae.try_find("beam.joint[2].t[3]"), 0);
