@@ -141,10 +141,159 @@ void FlexibleBody::declare(Declaration& d) {
   d.variable("E_el", "J", 0.0);
   d.variable("E_pot", "J", 0.0);
   energy_ = d.equations("energy", 3, EqKind::kInternal);
+  dense_eqs_.clear();
+  for (const Segment& s : segments_)
+    for (const Eqs& e : {s.f, s.t})
+      for (int k = 0; k < 3; ++k) dense_eqs_.push_back(e.offset + k);
+  for (int k = 0; k < 3; ++k) dense_eqs_.push_back(energy_.offset + k);
+  // the residual's q, qd, qdd, S_kl·q, S_kl·qd, elastic residual: 22·N; dense_jacobian also
+  // needs S_klᵀ·q and S_klᵀ·qdd (18·N) and m_ff·qd, K·q (2·N) in the double scratch
   const std::size_t size = (3 + 9 + 9 + 1) * static_cast<std::size_t>(n);
-  scratch_d_.assign(size, 0.0);
+  scratch_d_.assign(size + 20 * static_cast<std::size_t>(n), 0.0);
   scratch_dual_.assign(size, Dual(0.0));
   scratch_dep_.assign(size, Dep(0.0));
+}
+
+void FlexibleBody::dense_jacobian(const Eval<double>& x, double* dy, double* dyp) const {
+  const FlexibleData& D = *p_.data;
+  const FlexibleInvariants& I = D.inv;
+  const int n = I.n, n_loc = n_local(), n_seg = p_.segments;
+  constexpr int kA = SegmentIntegrals<double>::kSize;
+  // AD inputs of balance(): the integrals, frame_a's 30 values, f_b, t_b, u_t, th
+  constexpr int kInputs = kA + FrameLayout::size + 12;
+  std::array<double, kInputs> in{};
+  std::array<std::array<double, kInputs>, 9> d{};  // ∂(f_res, t_res, energy)/∂input
+  const int energy_row = 6 * n_seg;
+  for (int k = 0; k < 3; ++k)  // energy residual E − Σ(segment energies): ∂/∂E = 1
+    dy[static_cast<std::size_t>(energy_row + k) * n_loc + energy_vars_.local + k] = 1.0;
+
+  std::vector<double>& buf = scratch_d_;
+  std::fill(buf.begin(), buf.end(), 0.0);
+  double* q = buf.data();
+  double* qd = q + n;
+  double* qdd = qd + n;
+  double* w = qdd + n;         // S_kl·q
+  double* v = w + 9 * n;       // S_kl·qd
+  double* wt = v + 9 * n + n;  // S_klᵀ·q (after the residual's n-long elastic block)
+  double* xt = wt + 9 * n;     // S_klᵀ·qdd
+  double* mqd = xt + 9 * n;    // m_ff·qd
+  double* kq = mqd + n;        // K·q
+  // y += Aᵀ·x for a compressed column-major A
+  auto multiply_transpose_add = [](const SparseMatrixd& A, const double* x, double* y) {
+    for (int c = 0; c < A.outerSize(); ++c)
+      for (SparseMatrixd::InnerIterator it(A, c); it; ++it) y[c] += it.value() * x[it.row()];
+  };
+
+  for (int j = 0; j < n_seg; ++j) {
+    const Segment& s = segments_[j];
+    // segment j + 1 runs from joint j to joint j + 1, as in equations(); a joint's flows act on
+    // the next segment, their negative on this one
+    const int a_first = j == 0 ? frame_a.local() : joints_[j - 1];
+    const int b_first = j == n_seg - 1 ? frame_b.local() : joints_[j];
+    const double b_sign = j == n_seg - 1 ? 1.0 : -1.0;
+    std::fill(buf.begin(), buf.end(), 0.0);
+    for (int i = 0; i < n; ++i) {
+      q[i] = x(Var{s.q.local + i});
+      qd[i] = x(Var{s.qd.local + i});
+      qdd[i] = x.der(Var{s.qd.local + i});
+    }
+    for (int k = 0; k < 9; ++k) {
+      multiply_add(I.Skl[k], q, w + k * n);
+      multiply_add(I.Skl[k], qd, v + k * n);
+      multiply_transpose_add(I.Skl[k], q, wt + k * n);
+      multiply_transpose_add(I.Skl[k], qdd, xt + k * n);
+    }
+    multiply_add(I.mff, qd, mqd);
+    multiply_add(I.K, q, kq);
+
+    // ---- ∂(balance rows, energies)/∂(integrals, frame values): AD over 86 inputs
+    SegmentIntegrals<double> A = integrals(q, qd, qdd, w, v);
+    int at = 0;
+    A.visit([&](double& value) { in[at++] = value; });
+    for (int m = 0; m < FrameLayout::size; ++m) in[kA + m] = x(Var{a_first + m});
+    for (int k = 0; k < 3; ++k) {
+      in[kA + 30 + k] = b_sign * x(Var{b_first + FrameLayout::f + k});
+      in[kA + 33 + k] = b_sign * x(Var{b_first + FrameLayout::t + k});
+      in[kA + 36 + k] = q[D.u_b[k]];
+      in[kA + 39 + k] = q[D.theta_b[k]];
+    }
+    for (int c0 = 0; c0 < kInputs; c0 += kChunk) {
+      std::array<Dual, kInputs> din;
+      for (int m = 0; m < kInputs; ++m) {
+        din[m] = Dual(in[m]);
+        if (m >= c0 && m < c0 + kChunk) din[m].t.d[m - c0] = 1.0;
+      }
+      SegmentIntegrals<Dual> Ad;
+      at = 0;
+      Ad.visit([&](Dual& value) { value = din[at++]; });
+      FrameValues<Dual> a;
+      auto vec = [&](int first) { return Vec3<Dual>(din[first], din[first + 1], din[first + 2]); };
+      a.r_0 = vec(kA + FrameLayout::r_0);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) a.T(r, c) = din[kA + FrameLayout::T + 3 * r + c];
+      a.v_0 = vec(kA + FrameLayout::v_0);
+      a.w = vec(kA + FrameLayout::w);
+      a.a_0 = vec(kA + FrameLayout::a_0);
+      a.z = vec(kA + FrameLayout::z);
+      a.f = vec(kA + FrameLayout::f);
+      a.t = vec(kA + FrameLayout::t);
+      Vec3<Dual> f_res, t_res, energy = Vec3<Dual>::Zero();
+      balance(Ad, a, vec(kA + 30), vec(kA + 33), vec(kA + 36), vec(kA + 39), f_res, t_res, energy);
+      for (int m = c0; m < std::min(c0 + kChunk, kInputs); ++m)
+        for (int k = 0; k < 3; ++k) {
+          d[k][m] = f_res(k).t.d[m - c0];
+          d[3 + k][m] = t_res(k).t.d[m - c0];
+          d[6 + k][m] = -energy(k).t.d[m - c0];  // the residual is E − Σ energies
+        }
+    }
+
+    // ---- chain rule into the local variables
+    for (int row = 0; row < 9; ++row) {
+      const int dense_row = row < 6 ? 6 * j + row : energy_row + row - 6;
+      double* ry = dy + static_cast<std::size_t>(dense_row) * n_loc;
+      double* ryp = dyp + static_cast<std::size_t>(dense_row) * n_loc;
+      const std::array<double, kInputs>& g = d[row];
+      double* dq = ry + s.q.local;      // ∂/∂q
+      double* dqd = ry + s.qd.local;    // ∂/∂q̇
+      double* dqdd = ryp + s.qd.local;  // ∂/∂q̈ (the derivative of qd)
+      for (int m = 0; m < FrameLayout::size; ++m) ry[a_first + m] += g[kA + m];
+      for (int k = 0; k < 3; ++k) {
+        ry[b_first + FrameLayout::f + k] += b_sign * g[kA + 30 + k];
+        ry[b_first + FrameLayout::t + k] += b_sign * g[kA + 33 + k];
+        dq[D.u_b[k]] += g[kA + 36 + k];
+        dq[D.theta_b[k]] += g[kA + 39 + k];
+      }
+      for (int k = 0; k < 3; ++k) {
+        // St = U + Sbar·q, Sqd = Sbar·q̇, Sqdd = Sbar·q̈, Gqd = Gr·q̇, Gqdd = Gr·q̈
+        for (int i = 0; i < n; ++i) {
+          dq[i] += g[k] * I.Sbar(k, i);
+          dqd[i] += g[3 + k] * I.Sbar(k, i) + g[36 + k] * I.Gr(k, i);
+          dqdd[i] += g[6 + k] * I.Sbar(k, i) + g[39 + k] * I.Gr(k, i);
+        }
+      }
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) {
+          const int kl = 3 * k + l, lk = 3 * l + k;
+          const double cP = g[9 + kl], cD = g[18 + kl], cE = g[27 + kl];
+          const Eigen::RowVectorXd& US = I.US[kl];
+          const Eigen::RowVectorXd& US_lk = I.US[lk];
+          for (int i = 0; i < n; ++i) {
+            // P_kl = Ukl + US_kl·q + US_lk·q + qᵀ·S_kl·q
+            dq[i] += cP * (US(i) + US_lk(i) + w[kl * n + i] + wt[kl * n + i]);
+            // D_kl = US_kl·q̇ + qᵀ·S_kl·q̇
+            dq[i] += cD * v[kl * n + i];
+            dqd[i] += cD * (US(i) + wt[kl * n + i]);
+            // E_kl = US_kl·q̈ + q̈ᵀ·S_lk·q
+            dq[i] += cE * xt[lk * n + i];
+            dqdd[i] += cE * (US(i) + w[lk * n + i]);
+          }
+        }
+      for (int i = 0; i < n; ++i) {
+        dqd[i] += g[42] * mqd[i];  // ½·q̇ᵀ·m_ff·q̇
+        dq[i] += g[43] * kq[i];    // ½·qᵀ·K·q
+      }
+    }
+  }
 }
 
 void FlexibleBody::check_solution(const double* y, std::vector<std::string>& warnings) const {
@@ -164,10 +313,14 @@ void FlexibleBody::check_solution(const double* y, std::vector<std::string>& war
   s << std::setprecision(3) << name() << ": elastic rotation " << worst << " rad between "
     << (p_.segments == 1 ? std::string("frame_a and frame_b")
                          : "the ends of segment[" + std::to_string(where + 1) + "]")
-    << " exceeds " << kRotationLimit
-    << " rad, where the linear FFRF beam is valid; use --set segments=n (n >= " << needed
-    << " here)";
+    << " exceeds " << kRotationLimit << " rad, where the linear FFRF beam is valid; "
+    << large_rotation_remedy(needed);
   warnings.push_back(s.str());
+}
+
+std::string FlexibleBody::large_rotation_remedy(int needed) const {
+  return "split it with the parameter segments (--set segments=n, n >= " + std::to_string(needed) +
+         " here)";
 }
 
 }  // namespace flexframe

@@ -133,6 +133,32 @@ struct FlexibleData {
   void prepare(const std::string& owner);
 };
 
+/// The ∫ρ-integrals over one segment that its balance and energy rows read. Each is linear or
+/// quadratic in q, q̇, q̈, so its gradient has a closed form: the Jacobian of those dense rows goes
+/// through them (FlexibleBody::dense_jacobian), and only the few rows' dependence on these 44
+/// numbers and on the frames needs AD.
+template <class S>
+struct SegmentIntegrals {
+  Vec3<S> St, Sqd, Sqdd;  ///< ∫ρ·ū, ∫ρ·S·q̇, ∫ρ·S·q̈
+  Mat3<S> P, Dm, E;       ///< ∫ρ·ū_k·ū_l, ∫ρ·ū_k·u̇_l, ∫ρ·ū_k·ü_l
+  Vec3<S> Gqd, Gqdd;      ///< Gr·q̇, Gr·q̈ (the rotary inertia outside the point field)
+  S kin_ff, el;           ///< ½·q̇ᵀ·m_ff·q̇, ½·qᵀ·K·q
+  /// The scalars in a fixed order: St, Sqd, Sqdd, P, Dm, E (row-major), Gqd, Gqdd, kin_ff, el.
+  static constexpr int kSize = 44;
+  template <class Fn>
+  void visit(Fn&& fn) {
+    for (Vec3<S>* v : {&St, &Sqd, &Sqdd})
+      for (int k = 0; k < 3; ++k) fn((*v)(k));
+    for (Mat3<S>* m : {&P, &Dm, &E})
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) fn((*m)(k, l));
+    for (Vec3<S>* v : {&Gqd, &Gqdd})
+      for (int k = 0; k < 3; ++k) fn((*v)(k));
+    fn(kin_ff);
+    fn(el);
+  }
+};
+
 class FlexibleBody : public ComponentBase<FlexibleBody> {
  public:
   struct Params {
@@ -153,12 +179,22 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   int segments() const { return p_.segments; }
   /// Warns when a segment's elastic rotation |θ_b| exceeds kRotationLimit.
   void check_solution(const double* y, std::vector<std::string>& warnings) const override;
+  /// What a user does about a rotation too large for the linear beam: "" names `segments`
+  /// (DynBeam); a component without that parameter (StiffBeam) says what to do instead.
+  virtual std::string large_rotation_remedy(int needed) const;
 
   Frame frame_a{this, "frame_a", /*optional=*/true};
   Frame frame_b{this, "frame_b", /*optional=*/true};
 
   template <class S>
   void equations(const Eval<S>& x, Residual<S>& r) const;
+
+  /// Each segment's balance rows and the energy rows: they read every deformation coordinate.
+  const std::vector<int>& dense_equations() const override { return dense_eqs_; }
+  /// Those rows by the chain rule through the segment integrals: AD over the 44 integrals and
+  /// the 42 frame and tip values they combine with, closed-form gradients of the integrals;
+  /// O(nnz of the invariants) per segment.
+  void dense_jacobian(const Eval<double>& x, double* dy, double* dyp) const override;
 
  protected:
   void declare(Declaration& d) override;
@@ -179,6 +215,17 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   template <class S>
   void segment_equations(const Eval<S>& x, Residual<S>& r, const Segment& s,
                          const FrameValues<S>& a, const FrameValues<S>& b, Vec3<S>& energy) const;
+  /// The integrals from q, q̇, q̈ and w_kl = S_kl·q, v_kl = S_kl·q̇ (9·N each).
+  template <class S>
+  SegmentIntegrals<S> integrals(const S* q, const S* qd, const S* qdd, const S* w,
+                                const S* v) const;
+  /// The balance residuals of a segment (f_res, t_res, in its frame_a) and its energy (added to
+  /// `energy`), from its integrals, its frame_a values, the flows f_b, t_b on its frame_b
+  /// (resolved there) and frame_b's displacement u_t and rotation th.
+  template <class S>
+  void balance(const SegmentIntegrals<S>& A, const FrameValues<S>& a, const Vec3<S>& f_b,
+               const Vec3<S>& t_b, const Vec3<S>& u_t, const Vec3<S>& th, Vec3<S>& f_res,
+               Vec3<S>& t_res, Vec3<S>& energy) const;
   /// u_b and theta_b of the whole body, from its frames (segments > 1).
   template <class S>
   void body_outputs(const Eval<S>& x, Residual<S>& r) const;
@@ -189,6 +236,7 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   Eqs out_u_, out_theta_;
   Vars<3> energy_vars_;  // E_kin, E_el, E_pot of the whole body
   Eqs energy_;
+  std::vector<int> dense_eqs_;  // per segment balance.f, balance.t; then energy
   RootVars root_;
   // scratch for one segment's residual (sized in declare, so evaluation does not allocate); one
   // set per scalar type: a FlexibleBody is evaluated by one thread at a time
@@ -273,38 +321,11 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
     multiply_add(I.Skl[k], q, w + k * n);
     multiply_add(I.Skl[k], qd, v + k * n);
   }
-  auto dot = [n](const auto& a, const S* b) {  // a row read in place: Sbar.row(k) is not copied
-    S s(0.0);
-    for (int i = 0; i < n; ++i) s += a(i) * b[i];
-    return s;
-  };
-  auto dot2 = [n](const S* a, const S* b) {
-    S s(0.0);
-    for (int i = 0; i < n; ++i) s += a[i] * b[i];
-    return s;
-  };
 
   // ---- frame_a's motion, in frame_a
   const Mat3<S> T_a = a.T;
   const Vec3<S> om = a.w, zz = a.z;
   const Vec3<S> alpha = T_a * (a.a_0 - g_);  // α = T_a·(a_0 − g)
-  Vec3<S> St, Sqd, Sqdd;                     // ∫ρ·ū, ∫ρ·S·q̇, ∫ρ·S·q̈
-  for (int k = 0; k < 3; ++k) {
-    St(k) = I.U(k) + dot(I.Sbar.row(k), q);
-    Sqd(k) = dot(I.Sbar.row(k), qd);
-    Sqdd(k) = dot(I.Sbar.row(k), qdd);
-  }
-  Mat3<S> P, Dm, E;  // P_kl = ∫ρ·ū_k·ū_l, D_kl = ∫ρ·ū_k·u̇_l, E_kl = ∫ρ·ū_k·ü_l
-  for (int k = 0; k < 3; ++k)
-    for (int l = 0; l < 3; ++l) {
-      P(k, l) = I.Ukl(k, l) + dot(I.US[3 * k + l], q) + dot(I.US[3 * l + k], q) +
-                dot2(q, w + (3 * k + l) * n);
-      Dm(k, l) = dot(I.US[3 * k + l], qd) + dot2(q, v + (3 * k + l) * n);
-      E(k, l) = dot(I.US[3 * k + l], qdd) + dot2(qdd, w + (3 * l + k) * n);
-    }
-  const Mat3<S> J = Mat3<S>::Identity() * P.trace() - P;  // inertia about frame_a's origin
-  Vec3<S> eps_E;                                          // ε_ijk·E_jk = ∫ρ·ū × ü
-  eps_E << E(1, 2) - E(2, 1), E(2, 0) - E(0, 2), E(0, 1) - E(1, 0);
 
   // ---- frame_b: position, finite relative rotation, and their rates
   Vec3<S> u_t, ud_t, udd_t, th, thd, thdd;
@@ -344,45 +365,14 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
                 Rt_a * (zz.cross(p_b) + om.cross(om.cross(p_b)) + 2.0 * om.cross(ud_t) + udd_t)));
   r.set(s.kin_b.z, Vec3<S>(b.z - z_b));
 
-  // ---- balance of the whole body (rigid virtual motions), in frame_a
-  const Vec3<S> f_b_a = T_rel.transpose() * b.f;
-  const Vec3<S> t_b_a = T_rel.transpose() * b.t;
-  const Vec3<S> inertia_force =
-      I.m * alpha + zz.cross(St) + om.cross(om.cross(St)) + 2.0 * om.cross(Sqd) + Sqdd;
-  // rotary inertia outside the point field: d/dt(Jr·ω + Gr·q̇) + ω × (Jr·ω + Gr·q̇)
-  Vec3<S> Gqd, Gqdd;
-  for (int k = 0; k < 3; ++k) {
-    Gqd(k) = dot(I.Gr.row(k), qd);
-    Gqdd(k) = dot(I.Gr.row(k), qdd);
-  }
-  const Vec3<S> h_r = I.Jr * om + Gqd;
-  const Vec3<S> inertia_torque = St.cross(alpha) + J * zz + om.cross(Vec3<S>(J * om)) +
-                                 2.0 * (om * Dm.trace() - Dm.transpose() * om) + eps_E + I.Jr * zz +
-                                 Gqdd + om.cross(h_r);
-  r.set(s.f, Vec3<S>(a.f + f_b_a - inertia_force));
-  r.set(s.t, Vec3<S>(a.t + t_b_a + p_b.cross(f_b_a) - inertia_torque));
-
-  // ---- energy, in frame_a: a point moves with v_a + ω × ū + S·q̇, v_a = T_a·v_0,a, so
-  // E_kin = ½m|v_a|² + v_a·(ω × ∫ρū + ∫ρS·q̇) + ½ωᵀJω + ω·∫ρ ū × u̇ + ½q̇ᵀm_ff q̇ + ½ωᵀJrω + ωᵀGr·q̇,
-  // E_el = ½qᵀKq, E_pot = −g·(m·r_a + T_aᵀ·∫ρū)
+  // ---- balance of the whole body (rigid virtual motions) and its energy
   {
-    const Vec3<S> v_a = T_a * a.v_0;
-    Vec3<S> eps_D;  // ∫ρ·ū × u̇
-    eps_D << Dm(1, 2) - Dm(2, 1), Dm(2, 0) - Dm(0, 2), Dm(0, 1) - Dm(1, 0);
-    S kin = 0.5 * I.m * v_a.squaredNorm() + v_a.dot(Vec3<S>(om.cross(St) + Sqd)) +
-            0.5 * om.dot(Vec3<S>(J * om)) + om.dot(eps_D) + 0.5 * om.dot(Vec3<S>(I.Jr * om)) +
-            om.dot(Gqd);
-    S el(0.0);
-    for (int c = 0; c < I.mff.outerSize(); ++c)
-      for (SparseMatrixd::InnerIterator it(I.mff, c); it; ++it)
-        kin += 0.5 * it.value() * qd[it.row()] * qd[c];
-    for (int c = 0; c < I.K.outerSize(); ++c)
-      for (SparseMatrixd::InnerIterator it(I.K, c); it; ++it)
-        el += 0.5 * it.value() * q[it.row()] * q[c];
-    energy(0) += kin;
-    energy(1) += el;
-    energy(2) -= g_.cast<S>().dot(Vec3<S>(I.m * a.r_0 + T_a.transpose() * St));
+    Vec3<S> f_res, t_res;
+    balance(integrals(q, qd, qdd, w, v), a, b.f, b.t, u_t, th, f_res, t_res, energy);
+    r.set(s.f, f_res);
+    r.set(s.t, t_res);
   }
+  const Vec3<S> f_b_a = T_rel.transpose() * b.f;
 
   // ---- elastic equations: ∫ρ·Sᵀ·ā + K·q + C·q̇ − Q_b = 0
   const Mat3<S> Mz = skew<S>(zz) + skew<S>(om) * skew<S>(om);  // z × ū + ω × (ω × ū) = M·ū
@@ -410,7 +400,8 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
   multiply_add(D.C, qd, res);
   // frame_b's load as generalised forces, the transpose of the maps that give frame_b's velocity
   // from q̇ (so the port's power is exact): Q_u = T_relᵀ·f_b (thesis (42)), Q_θ = Hᵀ·t_b
-  const Vec3<S> Q_theta = D.exact_torque_port ? Vec3<S>(H.transpose() * b.t) : t_b_a;
+  const Vec3<S> Q_theta =
+      D.exact_torque_port ? Vec3<S>(H.transpose() * b.t) : Vec3<S>(T_rel.transpose() * b.t);
   for (int k = 0; k < 3; ++k) {
     res[D.u_b[k]] -= f_b_a(k);
     res[D.theta_b[k]] -= Q_theta(k);
@@ -421,6 +412,90 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
   }
   r.set(s.out_u, Vec3<S>(x(s.u_out) - u_t));
   r.set(s.out_theta, Vec3<S>(x(s.theta_out) - th));
+}
+
+template <class S>
+SegmentIntegrals<S> FlexibleBody::integrals(const S* q, const S* qd, const S* qdd, const S* w,
+                                            const S* v) const {
+  const FlexibleInvariants& I = p_.data->inv;
+  const int n = I.n;
+  auto dot = [n](const auto& a, const S* b) {  // a row read in place: Sbar.row(k) is not copied
+    S s(0.0);
+    for (int i = 0; i < n; ++i) s += a(i) * b[i];
+    return s;
+  };
+  auto dot2 = [n](const S* a, const S* b) {
+    S s(0.0);
+    for (int i = 0; i < n; ++i) s += a[i] * b[i];
+    return s;
+  };
+  SegmentIntegrals<S> A;
+  for (int k = 0; k < 3; ++k) {
+    A.St(k) = I.U(k) + dot(I.Sbar.row(k), q);
+    A.Sqd(k) = dot(I.Sbar.row(k), qd);
+    A.Sqdd(k) = dot(I.Sbar.row(k), qdd);
+    A.Gqd(k) = dot(I.Gr.row(k), qd);
+    A.Gqdd(k) = dot(I.Gr.row(k), qdd);
+  }
+  for (int k = 0; k < 3; ++k)
+    for (int l = 0; l < 3; ++l) {
+      A.P(k, l) = I.Ukl(k, l) + dot(I.US[3 * k + l], q) + dot(I.US[3 * l + k], q) +
+                  dot2(q, w + (3 * k + l) * n);
+      A.Dm(k, l) = dot(I.US[3 * k + l], qd) + dot2(q, v + (3 * k + l) * n);
+      A.E(k, l) = dot(I.US[3 * k + l], qdd) + dot2(qdd, w + (3 * l + k) * n);
+    }
+  A.kin_ff = S(0.0);
+  A.el = S(0.0);
+  for (int c = 0; c < I.mff.outerSize(); ++c)
+    for (SparseMatrixd::InnerIterator it(I.mff, c); it; ++it)
+      A.kin_ff += 0.5 * it.value() * qd[it.row()] * qd[c];
+  for (int c = 0; c < I.K.outerSize(); ++c)
+    for (SparseMatrixd::InnerIterator it(I.K, c); it; ++it)
+      A.el += 0.5 * it.value() * q[it.row()] * q[c];
+  return A;
+}
+
+template <class S>
+void FlexibleBody::balance(const SegmentIntegrals<S>& A, const FrameValues<S>& a,
+                           const Vec3<S>& f_b, const Vec3<S>& t_b, const Vec3<S>& u_t,
+                           const Vec3<S>& th, Vec3<S>& f_res, Vec3<S>& t_res,
+                           Vec3<S>& energy) const {
+  const FlexibleData& D = *p_.data;
+  const FlexibleInvariants& I = D.inv;
+  const Mat3<S> T_a = a.T;
+  const Vec3<S> om = a.w, zz = a.z;
+  const Vec3<S> alpha = T_a * (a.a_0 - g_);  // α = T_a·(a_0 − g)
+  Mat3<S> T_rel = Mat3<S>::Identity();       // P_z(θ3)·P_y(θ2)·P_x(θ1)
+  for (int k = 0; k < 3; ++k) T_rel = planar_rotation<S>(Vec3d::Unit(k), th(k)) * T_rel;
+  const Vec3<S> p_b = D.p0_b.cast<S>() + u_t;
+
+  // rigid virtual motions, in frame_a: f_a + T_relᵀ·f_b = ∫ρ·ā, t_a + … = ∫ρ·ū × ā
+  const Mat3<S> J = Mat3<S>::Identity() * A.P.trace() - A.P;  // inertia about frame_a's origin
+  Vec3<S> eps_E;                                              // ε_ijk·E_jk = ∫ρ·ū × ü
+  eps_E << A.E(1, 2) - A.E(2, 1), A.E(2, 0) - A.E(0, 2), A.E(0, 1) - A.E(1, 0);
+  const Vec3<S> f_b_a = T_rel.transpose() * f_b;
+  const Vec3<S> t_b_a = T_rel.transpose() * t_b;
+  const Vec3<S> inertia_force =
+      I.m * alpha + zz.cross(A.St) + om.cross(om.cross(A.St)) + 2.0 * om.cross(A.Sqd) + A.Sqdd;
+  // rotary inertia outside the point field: d/dt(Jr·ω + Gr·q̇) + ω × (Jr·ω + Gr·q̇)
+  const Vec3<S> h_r = I.Jr * om + A.Gqd;
+  const Vec3<S> inertia_torque = A.St.cross(alpha) + J * zz + om.cross(Vec3<S>(J * om)) +
+                                 2.0 * (om * A.Dm.trace() - A.Dm.transpose() * om) + eps_E +
+                                 I.Jr * zz + A.Gqdd + om.cross(h_r);
+  f_res = a.f + f_b_a - inertia_force;
+  t_res = a.t + t_b_a + p_b.cross(f_b_a) - inertia_torque;
+
+  // energy, in frame_a: a point moves with v_a + ω × ū + S·q̇, v_a = T_a·v_0,a, so
+  // E_kin = ½m|v_a|² + v_a·(ω × ∫ρū + ∫ρS·q̇) + ½ωᵀJω + ω·∫ρ ū × u̇ + ½q̇ᵀm_ff q̇ + ½ωᵀJrω + ωᵀGr·q̇,
+  // E_el = ½qᵀKq, E_pot = −g·(m·r_a + T_aᵀ·∫ρū)
+  const Vec3<S> v_a = T_a * a.v_0;
+  Vec3<S> eps_D;  // ∫ρ·ū × u̇
+  eps_D << A.Dm(1, 2) - A.Dm(2, 1), A.Dm(2, 0) - A.Dm(0, 2), A.Dm(0, 1) - A.Dm(1, 0);
+  energy(0) += 0.5 * I.m * v_a.squaredNorm() + v_a.dot(Vec3<S>(om.cross(A.St) + A.Sqd)) +
+               0.5 * om.dot(Vec3<S>(J * om)) + om.dot(eps_D) + 0.5 * om.dot(Vec3<S>(I.Jr * om)) +
+               om.dot(A.Gqd) + A.kin_ff;
+  energy(1) += A.el;
+  energy(2) -= g_.cast<S>().dot(Vec3<S>(I.m * a.r_0 + T_a.transpose() * A.St));
 }
 
 }  // namespace flexframe

@@ -55,4 +55,9 @@ StiffBeam::StiffBeam(const std::string& name, const Params& p)
     : FlexibleBody(name,
                    FlexibleBody::Params{stiff_beam_data(name, p.beam, p.alpha2), 1, {}, {}, {}}) {}
 
+std::string StiffBeam::large_rotation_remedy(int needed) const {
+  return "connect a chain of at least " + std::to_string(needed) +
+         " shorter StiffBeams (a StiffBeam has no segments)";
+}
+
 }  // namespace flexframe

@@ -23,6 +23,8 @@ class StiffBeam : public FlexibleBody {
   };
   StiffBeam(const std::string& name, const Params& p);
   const char* type() const override { return "StiffBeam"; }
+  /// A StiffBeam has no segments: the remedy is a chain of shorter ones.
+  std::string large_rotation_remedy(int needed) const override;
 };
 
 /// FlexibleData of the condensed massless beam.

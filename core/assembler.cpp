@@ -125,6 +125,22 @@ struct Forest {
 
 }  // namespace
 
+void Assembler::split_dense_rows(Dae::Slot& slot) {
+  const std::vector<int>& dense = slot.component->dense_equations();
+  slot.n_dense = static_cast<int>(dense.size());
+  if (dense.empty()) return;
+  std::vector<int> row_of(slot.component->n_equations(), -1);
+  for (std::size_t k = 0; k < dense.size(); ++k) row_of.at(dense[k]) = static_cast<int>(k);
+  std::vector<Dae::JacEntry> kept;
+  for (const Dae::JacEntry& e : slot.jac) {
+    if (row_of[e.local_eq] < 0)
+      kept.push_back(e);
+    else
+      slot.dense_jac.push_back({row_of[e.local_eq], e.local_var, e.pos});
+  }
+  slot.jac.swap(kept);
+}
+
 void Assembler::colour_columns(Dae::Slot& slot) {
   // Greedy colouring of the column-intersection graph, columns in index order: two local
   // variables conflict when one equation uses both, and column j takes the smallest colour
@@ -548,6 +564,21 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
         "and a component must state its kinematics at velocity and acceleration level too");
   }
   for (const auto& b : analysis.blocks) report.block_sizes.push_back(static_cast<int>(b.size()));
+  // derivative level: a block whose equations use some y' (a state's derivative, an unknown of
+  // the index-1 system) or an unknown of a derivative-level block; blocks come in solve order
+  dae.derivative_level_.assign(n_var, false);
+  for (const auto& block : analysis.blocks) {
+    bool level = false;
+    for (int e : block)
+      for (const auto& entry : incidence.equations[e])
+        level = level || entry.on_derivative ||
+                (!dae.differential_[entry.variable] && dae.derivative_level_[entry.variable]);
+    if (!level) continue;
+    for (int e : block) {
+      const int v = analysis.matching.row_to_col[e];
+      if (!dae.differential_[v]) dae.derivative_level_[v] = true;
+    }
+  }
   // ---- CSC pattern and scatter positions
   std::vector<std::vector<int>> rows_of(n_var);
   for (int e = 0; e < n_eq; ++e)
@@ -568,7 +599,12 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   for (Dae::Slot& slot : dae.slots_) {
     for (auto& e : slot.jac)
       e.pos = position(slot.eq_offset + e.local_eq, slot.global[e.local_var]);
+    split_dense_rows(slot);
     colour_columns(slot);
+    dae.max_dense_ = std::max(dae.max_dense_,
+                              static_cast<std::size_t>(slot.n_dense) * slot.component->n_local());
+    report.jacobian_passes += (slot.n_colors + kChunk - 1) / kChunk;
+    report.dense_rows += slot.n_dense;
   }
   for (Dae::ConnectionSum& sum : dae.sums_)
     for (int k = 0; k < 6; ++k)

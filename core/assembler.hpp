@@ -29,6 +29,9 @@ class Assembler {
 
  private:
   static void colour_columns(Dae::Slot& slot);
+  /// Moves the entries of the component's dense rows (Component::dense_equations) from
+  /// slot.jac to slot.dense_jac, before the colouring.
+  static void split_dense_rows(Dae::Slot& slot);
 };
 
 }  // namespace flexframe

@@ -21,6 +21,11 @@ std::string Frame::path() const {
 
 Component::Component(std::string name) : name_(std::move(name)) {}
 
+const std::vector<int>& Component::dense_equations() const {
+  static const std::vector<int> kNone;
+  return kNone;
+}
+
 void Component::prepare(bool root, const Vec3d& gravity) {
   vars_.clear();
   eqs_.clear();

@@ -16,6 +16,8 @@ Dae::Workspace Dae::make_workspace() const {
   ws.dy.resize(max_local_);
   ws.dyp.resize(max_local_);
   ws.dr.resize(max_eq_);
+  ws.dense_dy.resize(max_dense_);
+  ws.dense_dyp.resize(max_dense_);
   return ws;
 }
 
@@ -127,6 +129,22 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
         ws.dyp[it->second].t.d[it->first - c0] = 0.0;
       }
     }
+    if (s.n_dense > 0) {  // the rows the colouring left out
+      for (int j = 0; j < n; ++j) {
+        ws.y[j] = y[s.global[j]];
+        ws.yp[j] = s.differential[j] ? yp[s.global[j]] : 0.0;
+      }
+      const std::size_t size = static_cast<std::size_t>(s.n_dense) * n;
+      std::fill(ws.dense_dy.begin(), ws.dense_dy.begin() + size, 0.0);
+      std::fill(ws.dense_dyp.begin(), ws.dense_dyp.begin() + size, 0.0);
+      Eval<double> x(ws.y.data(), ws.yp.data(), t);
+      s.component->dense_jacobian(x, ws.dense_dy.data(), ws.dense_dyp.data());
+      for (const DenseEntry& e : s.dense_jac) {
+        const std::size_t k = static_cast<std::size_t>(e.row) * n + e.local_var;
+        values[e.pos] +=
+            ws.dense_dy[k] + (s.differential[e.local_var] ? cj * ws.dense_dyp[k] : 0.0);
+      }
+    }
   }
   for (const ConnectionSum& c : sums_)
     for (int p : c.pos) values[p] = 1.0;
@@ -167,6 +185,9 @@ std::string StructureReport::to_text() const {
     }
     s << "} (size x count)\n";
   }
+  s << "Jacobian: " << jacobian_passes << " AD passes of " << kChunk << " directions";
+  if (dense_rows > 0) s << ", " << dense_rows << " dense rows by their own chain rule";
+  s << "\n";
   s << "largest block: "
     << (block_sizes.empty() ? 0 : *std::max_element(block_sizes.begin(), block_sizes.end()))
     << "\n";

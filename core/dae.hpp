@@ -27,6 +27,9 @@ struct StructureReport {
   std::string gravity;             ///< "(0, -9.81, 0) m/s² from world", or why there is none
   int index = 1;                   ///< structural differentiation index
   std::vector<int> block_sizes;    ///< BLT blocks in solve order
+  /// Cost of one Jacobian: component evaluations with kChunk AD directions each (Σ over the
+  /// components of ⌈colours / kChunk⌉), and the rows given by Component::dense_jacobian.
+  int jacobian_passes = 0, dense_rows = 0;
   std::string to_text() const;
 };
 
@@ -36,6 +39,7 @@ class Dae {
   struct Workspace {
     std::vector<double> y, yp, r;
     std::vector<Dual> dy, dyp, dr;
+    std::vector<double> dense_dy, dense_dyp;  ///< Component::dense_jacobian's rows
   };
 
   int size() const { return n_; }
@@ -44,6 +48,10 @@ class Dae {
   const std::vector<std::string>& equation_names() const { return eq_names_; }
   /// Per variable: is it a differential state (IDA's id = 1)?
   const std::vector<bool>& differential() const { return differential_; }
+  /// Per variable: is it an algebraic unknown at derivative level — one whose value depends on
+  /// some y' (an acceleration, a cut flow), as the BLT order of the index-1 system shows? Its
+  /// Newton error is 1/h times the states', like y' itself (solver/ida_solver.cpp uses this).
+  const std::vector<bool>& derivative_level() const { return derivative_level_; }
   /// Start values of y (y' starts at zero).
   const std::vector<double>& start() const { return start_; }
   /// Index of a variable by its name (any alias of a frame potential works).
@@ -84,6 +92,10 @@ class Dae {
   struct JacEntry {
     int local_eq, local_var, color, pos;
   };
+  struct DenseEntry {
+    int row;  ///< index into Component::dense_equations()
+    int local_var, pos;
+  };
   struct Slot {
     const Component* component;
     std::vector<int> global;  ///< local variable -> global variable
@@ -94,6 +106,10 @@ class Dae {
     std::vector<std::pair<int, int>> seeds;  ///< (colour, local variable), sorted by colour
     int n_colors = 0;
     std::vector<JacEntry> jac;  ///< sorted by colour
+    /// Entries of the component's dense rows (Component::dense_equations), which the colouring
+    /// leaves out: Component::dense_jacobian gives them.
+    std::vector<DenseEntry> dense_jac;
+    int n_dense = 0;
   };
   struct ConnectionSum {
     std::vector<int> flows;  ///< first flow variable (f[1]) of each frame of the set
@@ -106,13 +122,14 @@ class Dae {
   std::vector<ConnectionSum> sums_;
   std::vector<std::string> var_names_, eq_names_;
   std::vector<const Component*> eq_owner_;
-  std::vector<bool> differential_;
+  std::vector<bool> differential_, derivative_level_;
   std::vector<double> start_;
   std::vector<int> col_start_, row_index_;
   std::vector<std::string> output_names_;
   std::vector<int> output_vars_;
   std::vector<std::pair<std::string, int>> aliases_;  ///< sorted alias name -> variable
   int max_local_ = 0, max_eq_ = 0;
+  std::size_t max_dense_ = 0;  ///< largest n_dense·n_local of a slot
   StructureReport report_;
   std::vector<double> breakpoints_;
 };

@@ -37,26 +37,30 @@ struct Problem {
   std::vector<double> nominal{};  ///< per algebraic unknown: the largest |y_i| seen so far
 };
 
-/// IDA's error weights, 1/(rtol·|y_i| + atol) for the states. An algebraic unknown (a node's
-/// acceleration, a cut flow) is weighted against its nominal size instead, the largest |y_i| the
-/// run has seen: 1/(rtol·max(|y_i|, nominal_i) + atol). It then takes part in the Newton
-/// convergence test with a real tolerance — with none (atol = 1e30) the corrector accepted
-/// unconverged accelerations and flows, and a beam spun up by a prescribed ramp failed with
-/// IDA_CONV_FAIL at h = 1e-10 — but not with a tolerance below what it can reach: an acceleration
-/// is y'-like (its Newton error is cj = 1/h times the states'), so at rest after a transient it
-/// cannot be resolved to atol, and a plain atol stopped the settled beams at tight tolerances.
-/// Modelica tools weigh by nominal values in the same way. IDASetSuppressAlg keeps the algebraic
-/// unknowns out of the local error test either way.
+/// IDA's error weights, 1/(rtol·|y_i| + atol) for the states. An algebraic unknown at position
+/// or velocity level (a node's position or velocity, an output such as E_kin) is weighted against
+/// its nominal size, the largest |y_i| the run has seen: 1/(rtol·max(|y_i|, nominal_i) + atol).
+/// So it takes part in the Newton convergence test with a real tolerance (with atol = 1e30, as
+/// until issue 7, the corrector could accept such unknowns unconverged), and one that passes
+/// through zero is not held to atol. An algebraic unknown at derivative level
+/// (Dae::derivative_level: an acceleration, a cut flow) is left out of the test, as IDA leaves y'
+/// out: its Newton error is cj = 1/h times the states' and is controlled through them. Testing it
+/// made the start of a step-loaded beam fail: at h ≈ 1e-24 the rounding of the states, times
+/// 1/h, swamps any tolerance (Beam15 at its defaults, ForceXZTorqueXZ at nelm ≥ 6 and rtol
+/// 1e-10: IDA_CONV_FAIL at t ≈ 0). IDASetSuppressAlg keeps every algebraic unknown out of the
+/// local error test either way.
 int weights_cb(N_Vector yy, N_Vector ewt, void* user) {
   auto* p = static_cast<Problem*>(user);
   const double* y = N_VGetArrayPointer(yy);
   double* w = N_VGetArrayPointer(ewt);
   const std::vector<bool>& differential = p->dae->differential();
+  const std::vector<bool>& derivative_level = p->dae->derivative_level();
+  constexpr double kUntested = 1e30;  // a size whose weight leaves the unknown out of the test
   for (int i = 0; i < p->dae->size(); ++i) {
     double size = std::abs(y[i]);
     if (!differential[i] && !p->algebraic_error_test) {
       p->nominal[i] = std::max(p->nominal[i], size);
-      size = p->nominal[i];
+      size = derivative_level[i] ? kUntested : p->nominal[i];
     }
     const double tol = p->rtol * size + p->atol;
     if (!(tol > 0.0) || !std::isfinite(tol)) return -1;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 
 namespace flexframe::test {
 
@@ -71,42 +72,24 @@ std::vector<double> downward_zero_crossings(const std::vector<double>& t,
   return out;
 }
 
-double jacobian_mismatch(const Dae& dae, double t, double cj, const std::vector<double>& y,
-                         const std::vector<double>& yp) {
-  const int n = dae.size();
-  auto ws = dae.make_workspace();
-  std::vector<double> values(dae.nnz());
-  dae.jacobian(t, cj, y.data(), yp.data(), values.data(), ws);
-  std::vector<double> dense(static_cast<std::size_t>(n) * n, 0.0);
-  for (int c = 0; c < n; ++c)
-    for (int p = dae.column_start()[c]; p < dae.column_start()[c + 1]; ++p)
-      dense[static_cast<std::size_t>(c) * n + dae.row_index()[p]] = values[p];
-  double worst = 0.0;
-  std::vector<double> yplus(y), ypplus(yp), yminus(y), ypminus(yp), rp(n), rm(n);
-  for (int c = 0; c < n; ++c) {
-    const double h = 1e-6 * (1.0 + std::abs(y[c]));
-    const bool d = dae.differential()[c];
-    yplus[c] += h;
-    yminus[c] -= h;
-    if (d) {
-      ypplus[c] += cj * h;
-      ypminus[c] -= cj * h;
-    }
-    dae.residual(t, yplus.data(), ypplus.data(), rp.data(), ws);
-    dae.residual(t, yminus.data(), ypminus.data(), rm.data(), ws);
-    for (int r = 0; r < n; ++r) {
-      const double fd = (rp[r] - rm[r]) / (2 * h);
-      worst = std::max(
-          worst, std::abs(dense[static_cast<std::size_t>(c) * n + r] - fd) / (1.0 + std::abs(fd)));
-    }
-    yplus[c] = yminus[c] = y[c];
-    ypplus[c] = ypminus[c] = yp[c];
+PerturbedState perturbed_state(const Dae& dae, unsigned seed, double spread,
+                               double differential_spread) {
+  if (differential_spread < 0.0) differential_spread = spread;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  PerturbedState s{dae.start(), std::vector<double>(dae.size())};
+  for (int i = 0; i < dae.size(); ++i) {
+    s.y[i] += (dae.differential()[i] ? differential_spread : spread) * u(rng);
+    s.yp[i] = u(rng);
   }
-  return worst;
+  return s;
 }
 
-double row_scaled_jacobian_mismatch(const Dae& dae, double t, double cj,
-                                    const std::vector<double>& y, const std::vector<double>& yp) {
+namespace {
+/// The DAE's iteration matrix ∂F/∂y + cj·∂F/∂y' (AD) and its central differences, dense.
+std::pair<Eigen::MatrixXd, Eigen::MatrixXd> ad_and_fd_jacobians(const Dae& dae, double t, double cj,
+                                                                const std::vector<double>& y,
+                                                                const std::vector<double>& yp) {
   const int n = dae.size();
   auto ws = dae.make_workspace();
   std::vector<double> values(dae.nnz());
@@ -131,8 +114,21 @@ double row_scaled_jacobian_mismatch(const Dae& dae, double t, double cj,
     yplus[c] = yminus[c] = y[c];
     ypplus[c] = ypminus[c] = yp[c];
   }
+  return {ad, fd};
+}
+}  // namespace
+
+double jacobian_mismatch(const Dae& dae, double t, double cj, const std::vector<double>& y,
+                         const std::vector<double>& yp) {
+  const auto [ad, fd] = ad_and_fd_jacobians(dae, t, cj, y, yp);
+  return ((ad - fd).cwiseAbs().array() / (1.0 + fd.cwiseAbs().array())).maxCoeff();
+}
+
+double row_scaled_jacobian_mismatch(const Dae& dae, double t, double cj,
+                                    const std::vector<double>& y, const std::vector<double>& yp) {
+  const auto [ad, fd] = ad_and_fd_jacobians(dae, t, cj, y, yp);
   double worst = 0.0;
-  for (int r = 0; r < n; ++r) {
+  for (int r = 0; r < fd.rows(); ++r) {
     const double scale = std::max(1.0, fd.row(r).cwiseAbs().maxCoeff());
     worst = std::max(worst, (ad.row(r) - fd.row(r)).cwiseAbs().maxCoeff() / scale);
   }

@@ -70,6 +70,15 @@ std::vector<double> downward_zero_crossings(const std::vector<double>& t,
                                             const std::vector<double>& x,
                                             const std::vector<double>& xd);
 
+/// A non-consistent state for a Jacobian check: dae.start() plus spread·u and yp = u, u uniform
+/// in [−1, 1] from std::mt19937(seed); differential unknowns get differential_spread instead
+/// when it is given (a beam's deformations must stay small).
+struct PerturbedState {
+  std::vector<double> y, yp;
+};
+PerturbedState perturbed_state(const Dae& dae, unsigned seed, double spread,
+                               double differential_spread = -1.0);
+
 /// Largest |J_ad − J_fd| / (1 + |J_fd|) over every (row, column), pattern and off-pattern, with
 /// J_fd the central difference of F along (e_j, cj·e_j) at (t, y, yp).
 double jacobian_mismatch(const Dae& dae, double t, double cj, const std::vector<double>& y,

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-#include <random>
 
 #include "components/dyn_beam.hpp"
 #include "components/fixed.hpp"
@@ -257,14 +256,8 @@ TEST_P(BeamJacobian, MatchesRowScaledCentralDifferencesWithTheRealMaterial) {
   // the aluminium beam itself, not a softened one: its elastic rows carry E·A/l ~ 1e9 beside
   // kinematic rows of order 1, so each row is compared on its own scale
   auto a = test::assemble_named(GetParam().first, GetParam().second);
-  const int n = a.dae.size();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> y = a.dae.start(), yp(n);
-  for (int i = 0; i < n; ++i) {
-    y[i] += (a.dae.differential()[i] ? 0.02 : 0.3) * u(rng);  // deformations of a few cm/rad
-    yp[i] = u(rng);
-  }
+  // deformations of a few cm/rad (the differential unknowns), the rest spread by 0.3
+  const auto [y, yp] = test::perturbed_state(a.dae, 7, 0.3, 0.02);
   // central differences with h = 1e-6·(1 + |y|): truncation ~1e-12 and rounding ~1e-10 of a
   // row's largest entry (eps·|terms|/h with terms ~1e8·|J|·h); 1e-7 leaves margin, and a
   // missing or wrong term is of order 1e-3 or more (measured: at most 3.6e-10)
@@ -279,8 +272,26 @@ INSTANTIATE_TEST_SUITE_P(
                       std::pair<const char*, test::Params>{"FreeBeam", {}},
                       std::pair<const char*, test::Params>{"TwoBeamsAndBody", {}},
                       std::pair<const char*, test::Params>{"SpinUpBeam", {{"nelm", 2.0}}},
-                      std::pair<const char*, test::Params>{"EndMomentBeam", {{"segments", 2.0}}}),
-    [](const auto& info) { return std::string(info.param.first); });
+                      std::pair<const char*, test::Params>{"EndMomentBeam", {{"segments", 2.0}}},
+                      // long enough that a dense row's chain rule is what a colouring would miss
+                      std::pair<const char*, test::Params>{"ForceXZTorqueXZ", {{"nelm", 20.0}}},
+                      std::pair<const char*, test::Params>{"BeamChain",
+                                                           {{"k", 2.0}, {"segments", 2.0}}}),
+    [](const auto& info) {
+      return std::string(info.param.first) + "_" + std::to_string(info.index);
+    });
+
+TEST(BeamJacobianCost, ADPassesDoNotGrowWithTheElements) {
+  // the balance and energy rows read every coordinate; given by their own chain rule
+  // (FlexibleBody::dense_jacobian), they leave the colouring the banded rest: as many AD passes
+  // at 160 elements as at 5 (with them in the colouring every coordinate and rate needs its own
+  // colour: 2·966/16 ≈ 121 passes at nelm 160)
+  const int at5 = test::assemble_named("ForceXZTorqueXZ").dae.structure().jacobian_passes;
+  const auto a160 = test::assemble_named("ForceXZTorqueXZ", {{"nelm", 160.0}});
+  EXPECT_EQ(a160.dae.structure().jacobian_passes, at5);
+  EXPECT_EQ(a160.dae.structure().dense_rows, 9);  // balance.f, balance.t, energy
+  EXPECT_LE(at5, 12);
+}
 
 }  // namespace
 }  // namespace flexframe

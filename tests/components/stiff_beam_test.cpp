@@ -64,6 +64,20 @@ TEST(StiffBeam, TipMassOscillatesAtTheCantileverFrequency) {
   EXPECT_LT(worst / u_s, 3e-3);
 }
 
+TEST(StiffBeam, ALargeRotationWarnsAndSaysWhatToDoWithoutSegments) {
+  // a StiffBeam has no `segments`: its warning must not tell the user to set one
+  TipMass s;
+  std::vector<double> y = solve_static(s.dae).y;
+  y[s.dae.find("beam.q[6]")] = 0.25;  // theta_b[3]: 2.5 times the 0.1 rad limit
+  Dae::Workspace ws = s.dae.make_workspace();
+  std::vector<std::pair<const Component*, std::string>> found;
+  s.dae.check_solution(y.data(), ws, found);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_THAT(found[0].second, ::testing::AllOf(::testing::HasSubstr("0.25 rad"),
+                                                ::testing::HasSubstr("chain of at least 3"),
+                                                ::testing::Not(::testing::HasSubstr("--set"))));
+}
+
 TEST(StiffBeam, WithoutInertiaAtFrameBTheModelIsRefused) {
   try {
     TipMass s(/*with_body=*/false);

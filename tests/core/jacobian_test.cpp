@@ -2,8 +2,6 @@
 // whole matrix (so a missing pattern entry fails too), at perturbed, non-consistent states.
 #include <gtest/gtest.h>
 
-#include <random>
-
 #include "components/fixed.hpp"
 #include "components/forces.hpp"
 #include "components/prismatic.hpp"
@@ -18,14 +16,7 @@ class JacobianOfModel : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(JacobianOfModel, MatchesCentralDifferences) {
   auto a = test::assemble_named(GetParam());
-  const int n = a.dae.size();
-  std::mt19937 rng(42);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> y = a.dae.start(), yp(n);
-  for (int i = 0; i < n; ++i) {
-    y[i] += 0.3 * u(rng);
-    yp[i] = u(rng);
-  }
+  const auto [y, yp] = test::perturbed_state(a.dae, 42, 0.3);
   // central differences with h ≈ 1e-6 are accurate to ~1e-9 here; 1e-7 leaves margin
   for (double cj : {0.0, 1.0, 250.0})
     EXPECT_LT(test::jacobian_mismatch(a.dae, 0.013, cj, y, yp), 1e-7) << "cj = " << cj;
@@ -71,13 +62,7 @@ TEST(Jacobian, EveryComponentKindMatchesCentralDifferences) {
   m.connect(body.frame_a, spin.frame_b);
   m.connect(shape.frame_a, shove.frame_b);
   Dae dae = assemble(m);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> y = dae.start(), yp(dae.size());
-  for (int i = 0; i < dae.size(); ++i) {
-    y[i] += 0.3 * u(rng);
-    yp[i] = u(rng);
-  }
+  const auto [y, yp] = test::perturbed_state(dae, 7, 0.3);
   for (double cj : {0.0, 1.0, 250.0})
     EXPECT_LT(test::jacobian_mismatch(dae, 0.37, cj, y, yp), 1e-7) << "cj = " << cj;
   // and the model runs: 1 s of motion with every load active

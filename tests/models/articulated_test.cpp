@@ -4,8 +4,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <random>
-
 #include "components/fixed.hpp"
 #include "components/prismatic.hpp"
 #include "components/revolute.hpp"
@@ -87,10 +85,7 @@ TEST(FreeArticulatedBody, ConservesEnergyAndMomentaInZeroGravity) {
 
 TEST(FreeArticulatedBody, JacobianMatchesCentralDifferences) {
   FreeTwoBody s;  // the root BodyShape has 73 local variables: two structural chunks of 64
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> y = s.dae.start(), yp(s.dae.size());
-  for (int i = 0; i < s.dae.size(); ++i) y[i] += 0.3 * u(rng), yp[i] = u(rng);
+  const auto [y, yp] = test::perturbed_state(s.dae, 3, 0.3);
   for (double cj : {0.0, 1.0, 250.0})
     EXPECT_LT(test::jacobian_mismatch(s.dae, 0.2, cj, y, yp), 1e-7);
 }

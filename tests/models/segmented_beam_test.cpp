@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "components/dyn_beam.hpp"
 #include "tests/support.hpp"
@@ -171,14 +170,7 @@ TEST_P(SegmentedJacobian, MatchesCentralDifferences) {
   // residual swamps central differences (1e-2 already at segments = 1)
   auto a = test::assemble_named(
       GetParam(), {{"segments", 3}, {"nelm", 2}, {"E", 1e3}, {"G", 1e3}, {"rho", 1.0}});
-  const int n = a.dae.size();
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> y = a.dae.start(), yp(n);
-  for (int i = 0; i < n; ++i) {
-    y[i] += 0.1 * u(rng);
-    yp[i] = u(rng);
-  }
+  const auto [y, yp] = test::perturbed_state(a.dae, 5, 0.1);
   // as tests/core/jacobian_test.cpp: central differences are good to ~1e-9 here
   for (double cj : {0.0, 1.0, 250.0})
     EXPECT_LT(test::jacobian_mismatch(a.dae, 0.013, cj, y, yp), 1e-7) << "cj = " << cj;

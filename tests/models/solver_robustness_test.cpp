@@ -2,14 +2,17 @@
 // torque stopped with IDA_ERR_FAIL at h = 1.9e-9), and that must run.
 //
 // IDA's Newton convergence test weighs every unknown by its error weight. With the algebraic
-// unknowns (node kinematics, accelerations, flows) weighted zero (atol = 1e30), the corrector
-// could accept iterates whose accelerations and cut flows had not converged. Now each algebraic
-// unknown is weighted against its nominal size (solver/ida_solver.cpp, weights_cb), and
-// IDASetSuppressAlg keeps it out of the local error test. The issue's exact load is not on
-// record: this scene (1000 N·m about x and z in 0.1 s) also ran with the zero weights, so it
-// guards the new weights against regressions rather than reproducing the old failure; the
-// spin-up scene (tests/app, SpinUpBeam) is the one that failed.
+// unknowns weighted zero (atol = 1e30), the corrector could accept iterates whose node poses and
+// velocities had not converged. Now those at position and velocity level are weighted against
+// their nominal size (solver/ida_solver.cpp, weights_cb), while those at derivative level
+// (accelerations, flows: Dae::derivative_level) stay out of the test as y' does; weighting them
+// too stopped step-loaded beams at their first step (the second test below). IDASetSuppressAlg
+// keeps every algebraic unknown out of the local error test. The issue's exact load is not on
+// record: the torque-ramp scene (1000 N·m about x and z in 0.1 s) also ran with the zero weights,
+// so it guards the weights against regressions rather than reproducing the old failure.
 #include <gtest/gtest.h>
+
+#include <tuple>
 
 #include "components/dyn_beam.hpp"
 #include "components/fixed.hpp"
@@ -61,6 +64,39 @@ TEST(SolverRobustness, FourBeamChainUnderATorqueRampRunsAtEveryTolerance) {
     for (std::size_t k = 0; k < tr.t.size(); ++k)
       EXPECT_LT(std::abs(tr.y[k][tip]), 2.0 * std::abs(deflection)) << tr.t[k];
   }
+}
+
+TEST(SolverRobustness, StepLoadedBeamsStartAtTightTolerances) {
+  // a step load at t = 0 sets off every mode of the beam; at the first steps (h ~ 1e-24) an
+  // acceleration's Newton error is the states' rounding times 1/h, so testing it against its
+  // nominal size stopped these runs with IDA_CONV_FAIL at t ≈ 0 (issue 7's first version of the
+  // weights): Beam15 at its defaults, the thesis beam at nelm 8 and rtol 1e-10
+  for (const auto& [name, sets, rtol] :
+       {std::tuple<const char*, test::Params, double>{"Beam15", {}, 1e-7},
+        std::tuple<const char*, test::Params, double>{"ForceXZTorqueXZ", {{"nelm", 8}}, 1e-10}}) {
+    auto a = test::assemble_named(name, sets);
+    SolverOptions o;
+    o.t_end = 2e-3;
+    o.dt_out = 1e-3;
+    o.rtol = rtol;
+    o.atol = 1e-2 * rtol;
+    EXPECT_NO_THROW(test::simulate_into_memory(a.dae, o)) << name;
+  }
+}
+
+TEST(SolverRobustness, DerivativeLevelIsWhatDependsOnADerivative) {
+  auto a = test::assemble_named("ForceXZTorqueXZ");
+  auto level = [&](const std::string& v) { return bool(a.dae.derivative_level()[a.dae.find(v)]); };
+  // poses and velocities follow from the states; accelerations and cut flows from their rates
+  EXPECT_FALSE(level("beam.frame_b.r_0[2]"));
+  EXPECT_FALSE(level("beam.frame_b.v_0[2]"));
+  EXPECT_FALSE(level("beam.frame_b.w[3]"));
+  EXPECT_FALSE(level("beam.E_kin"));
+  EXPECT_TRUE(level("beam.frame_b.a_0[2]"));
+  EXPECT_TRUE(level("beam.frame_b.z[3]"));
+  EXPECT_TRUE(level("beam.frame_a.f[2]"));  // the clamp's reaction carries the inertia
+  EXPECT_TRUE(level("beam.frame_a.t[3]"));
+  EXPECT_FALSE(level("beam.q[2]"));  // a state is never derivative-level
 }
 
 }  // namespace

@@ -6,7 +6,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <random>
 
 #include "core/errors.hpp"
 #include "tests/support.hpp"
@@ -139,14 +138,7 @@ TEST(SpinUpBeam, StiffenedJacobianMatchesCentralDifferences) {
                                                {"rho", 1000.0},
                                                {"nelm", 2.0},
                                                {"segments", 2.0}});
-  const int n = a.dae.size();
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> y = a.dae.start(), yp(n);
-  for (int i = 0; i < n; ++i) {
-    y[i] += 0.3 * u(rng);
-    yp[i] = u(rng);
-  }
+  const auto [y, yp] = test::perturbed_state(a.dae, 11, 0.3);
   // as tests/core/jacobian_test.cpp: central differences are good to ~1e-9 relative here
   for (double cj : {0.0, 1.0, 250.0})
     EXPECT_LT(test::jacobian_mismatch(a.dae, 7.0, cj, y, yp), 1e-7) << "cj = " << cj;
