@@ -57,6 +57,9 @@ add_library(flexframe_core
   components/prismatic.cpp
   components/revolute.cpp
   components/rigid_body.cpp
+  solver/explicit_rk.cpp
+  solver/fixed_step.cpp
+  solver/genalpha.cpp
   solver/ida_solver.cpp
   solver/newton.cpp)
 target_include_directories(flexframe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -258,6 +258,7 @@ struct RunArgs {
   std::string model, out;
   std::vector<std::string> sets, vars;
   std::string t_end, dt_out, rtol, atol, max_step, max_steps, max_rows;
+  std::string method, dt, rho_inf;
 };
 
 /// The defaults of `spec` with the options given on the command line.
@@ -277,6 +278,20 @@ ff::SolverOptions solver_options(const ff::ModelSpec& spec, const RunArgs& a) {
     o.max_steps = static_cast<long>(number_option("--max-steps", a.max_steps, count, whole_count));
   if (!a.max_rows.empty())
     o.max_outputs = static_cast<long>(number_option("--max-rows", a.max_rows, count, whole_count));
+  if (!a.method.empty()) {
+    if (a.method == "ida") {
+      o.method = ff::Method::ida;
+    } else if (a.method == "genalpha") {
+      o.method = ff::Method::genalpha;
+    } else if (a.method == "rk4") {
+      o.method = ff::Method::rk4;
+    } else {
+      throw ff::ParameterError("--method must be ida, genalpha or rk4, got '" + a.method + "'");
+    }
+  }
+  if (!a.dt.empty()) o.dt = number_option("--dt", a.dt, seconds, positive_finite);
+  if (!a.rho_inf.empty())
+    o.rho_inf = number_option("--rho-inf", a.rho_inf, "a number from 0 to 1", finite);
   // the ranges (rtol in [1e-14, 0.1]) and the rules that join options (the output rows)
   ff::check_solver_options(o);
   return o;
@@ -295,7 +310,14 @@ int run(const RunArgs& a) {
   ValidityWarnings warnings(b.dae);
   std::cout << b.spec->name << ": " << b.dae.size() << " unknowns, "
             << b.dae.structure().states.size() << " states, t = " << o.t_start << " .. " << o.t_end
-            << " s, rtol " << o.rtol << ", atol " << o.atol << std::endl;
+            << " s, ";
+  if (o.method == ff::Method::ida) {
+    std::cout << "rtol " << o.rtol << ", atol " << o.atol << std::endl;
+  } else {
+    std::cout << ff::method_name(o.method) << ", dt " << o.dt << " s";
+    if (o.method == ff::Method::genalpha) std::cout << ", rho_inf " << o.rho_inf;
+    std::cout << std::endl;
+  }
   const auto start = std::chrono::steady_clock::now();
   ff::SolverStats stats;
   try {
@@ -432,6 +454,17 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--rtol", ra.rtol, "relative tolerance, 1e-14 to 0.1");
   run_cmd->add_option("--atol", ra.atol, "absolute tolerance");
   run_cmd->add_option("--max-step", ra.max_step, "largest step [s]");
+  run_cmd->add_option("--method", ra.method,
+                      "integrator: ida (variable-step BDF with error control, the default), "
+                      "genalpha (generalized-alpha, fixed step --dt, damps modes above 1/dt by "
+                      "--rho-inf) or rk4 (explicit, fixed step, stable only below about "
+                      "2.8/omega_max)");
+  run_cmd->add_option("--dt", ra.dt,
+                      "step of genalpha and rk4 [s], at most --dt-out (1e-4); each output "
+                      "interval takes the fewest equal steps of at most this");
+  run_cmd->add_option("--rho-inf", ra.rho_inf,
+                      "genalpha's spectral radius at infinity, 0 to 1 (0.9): 1 damps nothing, 0 "
+                      "removes the highest modes within a step");
   run_cmd->add_option("--set", ra.sets, "parameter NAME=VALUE (see `flexframe params MODEL`)");
   run_cmd->add_option("--max-steps", ra.max_steps, "steps allowed in the whole run (1000000)");
   run_cmd->add_option("--max-rows", ra.max_rows, "output rows allowed (10000000)");

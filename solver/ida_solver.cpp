@@ -13,6 +13,7 @@
 
 #include "core/errors.hpp"
 #include "core/text.hpp"
+#include "solver/fixed_step.hpp"
 #include "solver/newton.hpp"
 #include "solver/sundials_handles.hpp"
 
@@ -159,6 +160,35 @@ void check_solver_options(const SolverOptions& o) {
     fail("max_steps (--max-steps)", "must be positive", static_cast<double>(o.max_steps));
   if (o.max_outputs <= 0)
     fail("max_outputs (--max-rows)", "must be positive", static_cast<double>(o.max_outputs));
+  if (o.method != Method::ida && o.method != Method::genalpha && o.method != Method::rk4)
+    fail("method (--method)", "must be ida, genalpha or rk4", static_cast<double>(o.method));
+  if (o.method != Method::ida) {
+    // the fixed-step methods put outputs on steps: a step longer than the output interval
+    // would have to be cut anyway, so it is refused rather than silently changed
+    if (!(o.dt > 0.0) || !std::isfinite(o.dt) || o.dt > o.dt_out * (1.0 + 1e-9))
+      fail("dt (--dt)",
+           std::string("the step of ") + method_name(o.method) +
+               " must be a positive finite number of seconds, at most dt_out = " +
+               exact_text(o.dt_out) + " s (outputs fall on steps; raise --dt-out or lower --dt)",
+           o.dt);
+    if (o.dt < kMinSpan * span_scale(o))
+      fail("dt (--dt)",
+           "must be at least " + exact_text(kMinSpan * span_scale(o)) +
+               " s: a shorter step is lost in the rounding of t",
+           o.dt);
+    if ((o.t_end - o.t_start) / o.dt > static_cast<double>(o.max_steps)) {
+      std::ostringstream s;
+      s << "solver.dt (--dt): t = " << o.t_start << " .. " << o.t_end << " s in steps of " << o.dt
+        << " s takes more than max_steps = " << o.max_steps
+        << " steps (--max-steps); raise --dt or --max-steps";
+      throw ParameterError(s.str());
+    }
+  }
+  if (!(o.rho_inf >= 0.0 && o.rho_inf <= 1.0))
+    fail("rho_inf (--rho-inf)",
+         "the spectral radius at infinity must lie in [0, 1] (0: highest modes removed within a "
+         "step, 1: nothing damped)",
+         o.rho_inf);
   const double rows = output_rows(o);
   if (rows > static_cast<double>(o.max_outputs)) {
     std::ostringstream s;
@@ -206,8 +236,9 @@ std::string SolverStats::to_text() const {
   return s.str();
 }
 
-SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& output) {
-  check_solver_options(o);
+namespace {
+
+SolverStats simulate_ida(const Dae& dae, const SolverOptions& o, const OutputFn& output) {
   const int n = dae.size();
   // Newton to full precision first (also gives the algebraic y' IDA's predictor starts from);
   // IDACalcIC then confirms them.
@@ -374,6 +405,33 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& out
   add_counters(stats);
   stats.outputs = outputs;
   return stats;
+}
+
+}  // namespace
+
+const char* method_name(Method m) {
+  switch (m) {
+    case Method::ida:
+      return "ida";
+    case Method::genalpha:
+      return "genalpha";
+    case Method::rk4:
+      return "rk4";
+  }
+  return "unknown";
+}
+
+SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& output) {
+  check_solver_options(o);
+  switch (o.method) {
+    case Method::genalpha:
+      return simulate_fixed_step(dae, o, output, *make_genalpha(dae, o));
+    case Method::rk4:
+      return simulate_fixed_step(dae, o, output, *make_rk4(dae, o));
+    case Method::ida:
+      break;
+  }
+  return simulate_ida(dae, o, output);
 }
 
 }  // namespace flexframe

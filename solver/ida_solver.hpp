@@ -1,5 +1,7 @@
 // solver/ida_solver.hpp — integrates a Dae with SUNDIALS IDA (variable-order BDF) and the KLU
-// sparse direct solver on the exact AD Jacobian; and the static-equilibrium solve.
+// sparse direct solver on the exact AD Jacobian, or with a fixed-step method on the same residual
+// and Jacobian (generalized-α, solver/genalpha.cpp; RK4, solver/explicit_rk.cpp); and the
+// static-equilibrium solve.
 //
 // This folder is the only code that includes SUNDIALS.
 #pragma once
@@ -12,6 +14,16 @@
 #include "core/dae.hpp"
 
 namespace flexframe {
+
+/// The integrator of simulate().
+enum class Method {
+  ida,       ///< SUNDIALS IDA: variable-order, variable-step BDF with error control (rtol, atol)
+  genalpha,  ///< generalized-α (Jansen, Whiting & Hulbert 2000), fixed step dt, ρ∞ = rho_inf
+  rk4,       ///< classic explicit Runge–Kutta on the index-1 form, fixed step dt
+};
+
+/// "ida", "genalpha", "rk4".
+const char* method_name(Method m);
 
 struct SolverOptions {
   double t_start = 0.0;   ///< [s]
@@ -30,6 +42,15 @@ struct SolverOptions {
   /// Include the algebraic unknowns in IDA's local error test. Off by default: they follow from
   /// the states (index 1), and the outputs are projected onto F = 0 at each output time instead.
   bool algebraic_error_test = false;
+  Method method = Method::ida;
+  /// Largest step of the fixed-step methods (genalpha, rk4) [s], in (0, dt_out]; unused by ida.
+  /// Each output interval (and each stretch up to an input's jump) is split into the fewest
+  /// equal steps of at most dt, so outputs fall on steps and are never interpolated: with
+  /// dt_out a multiple of dt the step is dt exactly (SolverStats::last_step reports it).
+  double dt = 1e-4;
+  /// genalpha: spectral radius at infinite frequency, in [0, 1]. 1 damps nothing (the trapezoidal
+  /// rule), 0 removes the highest modes within a step; second order for every value.
+  double rho_inf = 0.9;
 };
 
 struct SolverStats {
@@ -47,11 +68,15 @@ void check_solver_options(const SolverOptions& options);
 using OutputFn = std::function<void(double t, const double* y, const double* yp)>;
 
 /// Consistent initial values (IDACalcIC: algebraic y and differential y' from the differential y
-/// of dae.start()), then integration to t_end with output every dt_out.
+/// of dae.start()), then integration to t_end with output every dt_out, by options.method.
+/// Outputs of every method are consistent: the algebraic y and differential y' solve F = 0 at the
+/// output's differential y.
 /// @throws ParameterError for invalid options (each names the option, the value and the rule);
 ///   SolverError when IDA fails: the message gives the time, IDA's return code, the variables
 ///   with the largest weighted local error and what to change; Interrupted when stop_request is
-///   set. Outputs up to the failure have already been delivered.
+///   set. Outputs up to the failure have already been delivered. The fixed-step methods throw
+///   SolverError when Newton fails (genalpha) or the run diverges (rk4), with the time, the step
+///   and what to change.
 SolverStats simulate(const Dae& dae, const SolverOptions& options, const OutputFn& output);
 
 struct StaticOptions {

@@ -215,10 +215,12 @@ void AlgebraicSolve::solve(double time, const std::vector<double>& y_diff, std::
   NewtonSystem g;
   g.residual = [&](const std::vector<double>& uu, std::vector<double>& r) {
     split(uu);
+    ++residual_evals_;
     dae_.residual(time, y_.data(), yp_.data(), r.data(), ws_);
   };
   g.jacobian = [&](const std::vector<double>& uu, double* values) {
     split(uu);
+    ++jacobian_evals_;
     // column j: dF/dy_j (algebraic) or dF/dy'_j = J(cj = 1) − J(cj = 0) (differential)
     dae_.jacobian(time, 0.0, y_.data(), yp_.data(), values, ws_);
     dae_.jacobian(time, 1.0, y_.data(), yp_.data(), j1_.data(), ws_);

@@ -59,8 +59,12 @@ class AlgebraicSolve {
   void solve(double time, const std::vector<double>& y_diff, std::vector<double>& u, bool reuse);
   /// Makes (y, y') consistent at t, keeping the differential y.
   void project(double t, std::vector<double>& y, std::vector<double>& yp);
+  /// Evaluations so far, for SolverStats: residuals, and Newton matrices (two AD Jacobians each).
+  long residual_evals() const { return residual_evals_; }
+  long jacobian_evals() const { return jacobian_evals_; }
 
  private:
+  long residual_evals_ = 0, jacobian_evals_ = 0;
   const Dae& dae_;
   KluNewton newton_;
   Dae::Workspace ws_;

@@ -1,0 +1,115 @@
+#include "solver/fixed_step.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/errors.hpp"
+#include "solver/newton.hpp"
+
+namespace flexframe::detail {
+
+SolverStats simulate_fixed_step(const Dae& dae, const SolverOptions& o, const OutputFn& output,
+                                FixedStepMethod& method) {
+  const int n = dae.size();
+  const auto& diff = dae.differential();
+  const double scale = std::max({1.0, std::abs(o.t_start), std::abs(o.t_end)});
+  std::vector<double> y = dae.start(), yp(n, 0.0);
+  consistent_initial_values(dae, o.t_start, y, yp);
+  method.restart(o.t_start, y, yp);
+  SolverStats stats;
+  output(o.t_start, y.data(), yp.data());
+  ++stats.outputs;
+
+  // inputs that jump split the run: no step crosses one, and the method restarts there from the
+  // right-hand limit (as IDA does), so its history never mixes the two sides of a jump
+  std::vector<double> jumps;
+  for (double bp : dae.breakpoints())
+    if (bp > o.t_start + 1e-12 * scale && bp < o.t_end) jumps.push_back(bp);
+  std::size_t next_jump = 0;
+  bool restart_pending = false;
+
+  AlgebraicSolve projector(dae);
+  std::vector<double> y_ahead(n), yp_ahead(n);
+  // Outputs as IDA's: the algebraic y and the differential y' solve F = 0 at the step's
+  // differential y; the algebraic y' by a forward difference over δ, as the initial values'.
+  auto consistent_output = [&](double t) {
+    method.state(y, yp);
+    projector.project(t, y, yp);
+    const double delta = 1e-7 * std::max(1.0, std::abs(t));
+    for (int i = 0; i < n; ++i) {
+      y_ahead[i] = diff[i] ? y[i] + delta * yp[i] : y[i];
+      yp_ahead[i] = yp[i];
+    }
+    projector.project(t + delta, y_ahead, yp_ahead);
+    for (int i = 0; i < n; ++i)
+      if (!diff[i]) yp[i] = (y_ahead[i] - y[i]) / delta;
+  };
+
+  double t = o.t_start;
+  long steps = 0;
+  for (long k = 1;; ++k) {
+    double t_out = o.t_start + static_cast<double>(k) * o.dt_out;
+    if (t_out > o.t_end - 1e-9 * o.dt_out) t_out = o.t_end;
+    while (t < t_out) {
+      if (restart_pending) {
+        method.state(y, yp);
+        consistent_initial_values(dae, t, y, yp);
+        method.restart(t, y, yp);
+        restart_pending = false;
+      }
+      double t_stop = t_out;
+      if (next_jump < jumps.size() && jumps[next_jump] < t_out - 1e-12 * scale) {
+        t_stop = jumps[next_jump];
+      }
+      // the fewest equal steps of at most dt (1e-9: a multiple given in decimal stays one)
+      const double span = t_stop - t;
+      const long m = std::max(1L, static_cast<long>(std::ceil(span / o.dt - 1e-9)));
+      const double h = span / static_cast<double>(m);
+      for (long j = 1; j <= m; ++j) {
+        if (o.stop_request && *o.stop_request) {
+          std::ostringstream s;
+          s << "interrupted at t = " << t << " s";
+          throw Interrupted(s.str());
+        }
+        if (steps >= o.max_steps) {
+          std::ostringstream s;
+          s << method_name(o.method) << " stopped at t = " << t
+            << " s: the run has taken all of its max_steps = " << o.max_steps
+            << " steps (--max-steps); raise --max-steps or --dt";
+          throw SolverError(s.str());
+        }
+        const double t_next = j == m ? t_stop : t + h;
+        method.step(t, t_next - t, stats);
+        ++steps;
+        stats.last_step = h;
+        t = t_next;
+      }
+      if (next_jump < jumps.size() && t >= jumps[next_jump] - 1e-12 * scale) {
+        ++next_jump;
+        restart_pending = true;  // the output at a jump is its left-hand limit, as IDA's
+      }
+    }
+    try {
+      consistent_output(t_out);
+    } catch (const Interrupted&) {
+      throw;
+    } catch (const SolverError& e) {
+      std::ostringstream s;
+      s << method_name(o.method) << (o.method == Method::rk4 ? " diverged" : " failed")
+        << " at t = " << t_out << " s with dt = " << stats.last_step << " s: the output's "
+        << e.what() << "; " << method.advice(stats.last_step);
+      throw SolverError(s.str());
+    }
+    output(t_out, y.data(), yp.data());
+    ++stats.outputs;
+    if (t_out >= o.t_end) break;
+  }
+  stats.steps = steps;
+  stats.residual_evals += projector.residual_evals();
+  stats.jacobian_evals += projector.jacobian_evals();
+  stats.linear_setups += projector.jacobian_evals();
+  return stats;
+}
+
+}  // namespace flexframe::detail
