@@ -84,7 +84,10 @@ class GenAlpha final : public FixedStepMethod {
       if (diff[i]) ys_[i] = x_[i] + alpha_f_ * h * xd_[i];
     guess_ = ys_;
     const long before = stats.residual_evals;
-    bool ok = cj == cj_factored_ && newton_.solve_simplified(g, ys_, kStageTolerance, 8);
+    // the factorisation of an earlier step serves while cj is the same; the last step of an output
+    // interval differs from dt by rounding only (the simplified iteration checks convergence)
+    bool ok = std::abs(cj - cj_factored_) <= 1e-6 * cj &&
+              newton_.solve_simplified(g, ys_, kStageTolerance, 8);
     if (!ok) {
       ys_ = guess_;
       const NewtonOutcome out = newton_.solve(g, ys_, kStageTolerance, 30);

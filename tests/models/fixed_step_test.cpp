@@ -16,6 +16,7 @@
 #include "components/prismatic.hpp"
 #include "components/rigid_body.hpp"
 #include "core/errors.hpp"
+#include "core/time_function.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {
@@ -30,15 +31,17 @@ struct Oscillator {
   double m, c, d, s0;
   std::unique_ptr<Model> model = std::make_unique<Model>();
   Dae dae;
-  Oscillator(double m_, double c_, double d_, double s0_)
-      : m(m_), c(c_), d(d_), s0(s0_), dae(build(*model, m_, c_, d_, s0_)) {}
-  static Dae build(Model& model, double m, double c, double d, double s0) {
+  Oscillator(double m_, double c_, double d_, double s0_, TimeFunction drive = {})
+      : m(m_), c(c_), d(d_), s0(s0_), dae(build(*model, m_, c_, d_, s0_, drive)) {}
+  static Dae build(Model& model, double m, double c, double d, double s0,
+                   const TimeFunction& drive) {
     auto& world = model.add<World>("world");
     Prismatic::Params s;
     s.n = Vec3d(1.0, 0.0, 0.0);
     s.axis.c = c;
     s.axis.d = d;
     s.axis.start = s0;
+    s.axis.drive = drive;
     auto& slider = model.add<Prismatic>("slider", s);
     RigidBody::Params b;
     b.mass.m = m;
@@ -179,6 +182,33 @@ TEST(GenAlpha, RhoInfBelowOneDampsTheHighestModeAndOneDoesNot) {
     } else {
       EXPECT_LT(ratio, 1e-2) << "rho_inf " << rho;  // 0.913^80 = 7e-4: damped, not kept
     }
+  }
+}
+
+// A drive force that jumps inside an output interval and between steps (t0 = 0.3037 s): the run
+// cuts its steps there and restarts from consistent values, so the order stays 2 (a step across
+// the jump would fall to first order). From rest, s(t) = (F/c)·(1 − the free response of unit
+// s0 at t − t0). The window as in the smooth case.
+TEST(GenAlpha, KeepsSecondOrderAcrossAnInputJump) {
+  const double w0 = 2.0 * 3.14159265358979323846 * 2.0, F = 3.0, t0 = 0.3037;
+  const Oscillator osc(1.0, w0 * w0, 2.0 * 0.05 * w0, 0.0, TimeFunction::step(F, t0));
+  const Oscillator unit(1.0, w0 * w0, 2.0 * 0.05 * w0, 1.0);
+  std::vector<double> e;
+  for (double dt : {2e-3, 1e-3, 5e-4}) {
+    const auto tr =
+        test::simulate_into_memory(osc.dae, fixed_step(Method::genalpha, dt, 1.0, 2e-2));
+    double worst = 0.0;
+    for (std::size_t k = 0; k < tr.t.size(); ++k) {
+      const double t = tr.t[k];
+      const double exact = t <= t0 ? 0.0 : F / osc.c * (1.0 - unit.s(t - t0));
+      worst = std::max(worst, std::abs(tr("slider.s", k) - exact) / (F / osc.c));
+    }
+    e.push_back(worst);
+  }
+  for (std::size_t k = 1; k < e.size(); ++k) {
+    const double order = std::log2(e[k - 1] / e[k]);
+    EXPECT_GT(order, 1.8) << "halving " << k;
+    EXPECT_LT(order, 2.2) << "halving " << k;
   }
 }
 
