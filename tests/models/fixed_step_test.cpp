@@ -103,6 +103,9 @@ TEST(GenAlpha, ConvergesAtSecondOrderInStatesAndAlgebraicUnknowns) {
     for (std::size_t k = 1; k < e.size(); ++k) {
       const double order_s = std::log2(e[k - 1].first / e[k].first);
       const double order_a = std::log2(e[k - 1].second / e[k].second);
+      std::cout << "rho_inf " << rho << ", halving " << k << ": error of s " << e[k].first
+                << " (order " << order_s << "), of a " << e[k].second << " (order " << order_a
+                << ")\n";
       EXPECT_GT(order_s, 1.8) << "rho_inf " << rho << ", halving " << k;
       EXPECT_LT(order_s, 2.2) << "rho_inf " << rho << ", halving " << k;
       // the acceleration is algebraic: solved at the stage, projected at the step's end, it is
@@ -207,6 +210,8 @@ TEST(GenAlpha, KeepsSecondOrderAcrossAnInputJump) {
   }
   for (std::size_t k = 1; k < e.size(); ++k) {
     const double order = std::log2(e[k - 1] / e[k]);
+    std::cout << "across the jump, halving " << k << ": error " << e[k] << " (order " << order
+              << ")\n";
     EXPECT_GT(order, 1.8) << "halving " << k;
     EXPECT_LT(order, 2.2) << "halving " << k;
   }
@@ -222,6 +227,7 @@ TEST(Rk4, ConvergesAtFourthOrder) {
     e.push_back(errors(osc, fixed_step(Method::rk4, dt, 2.0, 4e-2)).first);
   for (std::size_t k = 1; k < e.size(); ++k) {
     const double order = std::log2(e[k - 1] / e[k]);
+    std::cout << "rk4, halving " << k << ": error " << e[k] << " (order " << order << ")\n";
     EXPECT_GT(order, 3.6) << "halving " << k;
     EXPECT_LT(order, 4.4) << "halving " << k;
   }
