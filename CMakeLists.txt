@@ -75,7 +75,8 @@ add_library(flexframe_models
   models/pendulum_chain.cpp
   models/spin_up.cpp
   models/thesis.cpp
-  models/thesis_report.cpp)
+  models/thesis_report.cpp
+  models/modal_reference.cpp)
 target_link_libraries(flexframe_models PUBLIC flexframe_core)
 
 # ---- command line

@@ -1,4 +1,5 @@
-// app/main.cpp — the `flexframe` command line: list, params, run, structure, static, thesis.
+// app/main.cpp — the `flexframe` command line: list, params, run, structure, static, reference,
+// thesis.
 //
 // Exit codes (docs/errors.md): 0 done; 1 an internal error; 2 bad input (options, parameters,
 // model); 3 the solver failed; 4 a result could not be written; 5 out of memory; 128 + signal
@@ -22,6 +23,7 @@
 #include "core/csv_writer.hpp"
 #include "core/errors.hpp"
 #include "core/text.hpp"
+#include "models/modal_reference.hpp"
 #include "models/registry.hpp"
 #include "models/thesis_report.hpp"
 #include "solver/ida_solver.hpp"
@@ -364,6 +366,43 @@ int solve_static(const StaticArgs& a) {
   return kDone;
 }
 
+/// The options of `reference`, as given.
+struct ReferenceArgs {
+  std::string model, out, t_end, dt_out;
+  std::vector<std::string> sets;
+};
+
+/// The exact modal solution of a clamped-beam scene (models/modal_reference.hpp), on the output
+/// grid of `run` and with its column names.
+int reference(const ReferenceArgs& a) {
+  Built b = build(a.model, a.sets);
+  RunArgs ra;
+  ra.t_end = a.t_end;
+  ra.dt_out = a.dt_out;
+  const ff::SolverOptions o = solver_options(*b.spec, ra);
+  const std::string path = a.out.empty() ? b.spec->name + ".reference.csv" : a.out;
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<double> times = ff::output_times(o.t_start, o.t_end, o.dt_out);
+  const ff::ModalReference ref(*b.model, b.dae, o.t_start);
+  ref.check_inputs(times);
+  std::cout << ref.describe() << std::endl;
+  std::vector<int> columns(ref.names().size());
+  for (std::size_t k = 0; k < columns.size(); ++k) columns[k] = static_cast<int>(k);
+  ff::CsvWriter csv(path, ref.names(), columns);
+  std::vector<double> row(columns.size());
+  for (double t : times) {
+    ref.evaluate(t, row.data());
+    csv.row(t, row.data());
+  }
+  csv.commit();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << "wrote " << path << " (" << csv.rows() << " rows, " << columns.size() + 1
+            << " columns)\n";
+  std::cout << "wall time " << std::setprecision(4) << wall << " s (assembly excluded)\n";
+  return kDone;
+}
+
 /// Figures like the thesis's 10–19, from the CSV files of `flexframe thesis`.
 void plot_thesis(const std::string& dir) {
   const std::vector<ff::PlotSeries> u = {
@@ -457,6 +496,15 @@ int main(int argc, char** argv) {
   static_cmd->add_option("--out", sa.out,
                          "also write the equilibrium as one CSV row with the columns of `run`");
 
+  ReferenceArgs rfa;
+  auto* reference_cmd = app.add_subcommand(
+      "reference", "exact modal solution of a linear clamped-beam scene (steps, sine base motion)");
+  reference_cmd->add_option("MODEL", rfa.model, "model name")->required();
+  reference_cmd->add_option("--set", rfa.sets, "parameter NAME=VALUE");
+  reference_cmd->add_option("--t-end", rfa.t_end, "end time [s]");
+  reference_cmd->add_option("--dt-out", rfa.dt_out, "output interval [s]");
+  reference_cmd->add_option("--out", rfa.out, "CSV file (default MODEL.reference.csv)");
+
   std::string thesis_out = "thesis-out";
   auto* thesis_cmd = app.add_subcommand(
       "thesis", "the main job: run the thesis's seven tests and print its tables 4-6 beside ours");
@@ -490,6 +538,7 @@ int main(int argc, char** argv) {
     if (run_cmd->parsed()) return run(ra);
     if (structure_cmd->parsed()) return structure(model, sets);
     if (static_cmd->parsed()) return solve_static(sa);
+    if (reference_cmd->parsed()) return reference(rfa);
     if (thesis_cmd->parsed()) {
       std::cout << ff::run_thesis(thesis_out).to_text();
       std::cout << "CSV files in " << thesis_out << "/\n";

@@ -61,3 +61,4 @@ add_test(NAME StructureAtNelm1000FitsIn256MB
           sh $<TARGET_FILE:flexframe>)
 set_tests_properties(StructureAtNelm1000FitsIn256MB PROPERTIES LABELS "app;memory-limit"
   PASS_REGULAR_EXPRESSION "unknowns:  12119")
+flexframe_test(models modal_reference)
