@@ -171,6 +171,47 @@ TEST(Cli, VarsSelectsColumns) {
   EXPECT_THAT(beam, Not(HasSubstr("rev.phi")));
 }
 
+TEST(Cli, ReferenceWritesTheColumnsAndTimesOfRun) {
+  const std::string run = ::testing::TempDir() + "cli_ref_run.csv",
+                    ref = ::testing::TempDir() + "cli_ref.csv";
+  const std::string grid = " --t-end 0.02 --dt-out 1e-3 --out ";
+  ASSERT_EQ(flexframe("run ForceXZTorqueXZ" + grid + run).status, 0);
+  const Output r = flexframe("reference ForceXZTorqueXZ" + grid + ref);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("over-damped"));
+  // every column of the reference is one of run's, in run's order, after `time`
+  auto header = [](const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    return split_csv_line(line);
+  };
+  const auto h_run = header(run), h_ref = header(ref);
+  ASSERT_GT(h_ref.size(), 1u);
+  EXPECT_EQ(h_ref.front(), "time");
+  std::size_t at = 0;
+  for (const std::string& n : h_ref) {
+    const auto it = std::find(h_run.begin() + static_cast<long>(at), h_run.end(), n);
+    EXPECT_NE(it, h_run.end()) << n << " is not a column of run, or out of its order";
+    if (it != h_run.end()) at = static_cast<std::size_t>(it - h_run.begin());
+  }
+  const std::vector<std::string> tip = {"beam.u_b[2]", "beam.u_b[3]", "beam.theta_b[1]"};
+  auto a = read_csv(run, tip), b = read_csv(ref, tip);
+  EXPECT_EQ(a["time"], b["time"]);
+  double worst = 0.0, peak = 0.0;
+  for (const std::string& n : tip)
+    for (std::size_t k = 0; k < a[n].size() && k < b[n].size(); ++k) {
+      worst = std::max(worst, std::abs(a[n][k] - b[n][k]));
+      peak = std::max(peak, std::abs(b[n][k]));
+    }
+  // the model is linear here (tests/models/modal_reference_test.cpp): what differs is IDA's
+  // global error at the model's default rtol 1e-7, of order rtol and well below 100·rtol
+  EXPECT_LT(worst, 1e-5 * peak);
+  const Output bad = flexframe("reference Pendulum --out " + ref);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.err, HasSubstr("no flexible body"));
+}
+
 TEST(Cli, ThesisPrintsTheTablesAndDrawsTheFigures) {
   const std::string dir = ::testing::TempDir() + "cli_thesis";
   const Output o = flexframe("thesis --out " + dir);
