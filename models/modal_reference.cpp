@@ -1,5 +1,6 @@
 #include "models/modal_reference.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -335,7 +336,9 @@ ModalReference::ModalReference(const Model& model, const Dae& dae, double t_star
     d_ = -slider_sign_ * probe.res3("kin.a_0");
     const Vec3d m0 = slider_motion(*slider_, t0_);
     r_a0 = r_g + d_ * m0(0);
-    // fit s(τ) = c + a_s·sin Ωτ + a_c·cos Ωτ, τ = t − t0: s̈ = −Ω²·(s − c) at two times
+    // fit s(τ) = c + a_s·sin Ωτ + a_c·cos Ωτ, τ = t − t0: s̈ = −Ω²·(s − c) at two times. The
+    // second time is the candidate where s has moved most (Ω·τ1 should not be a multiple of 2π);
+    // check_inputs() then compares the fit with the joint's own s, ṡ, s̈ on the whole grid.
     double best = 0.0, t1 = 0.0;
     for (double t : {0.1234567, 0.0123457, 0.00123457, 1.23457e-4, 0.0234567, 0.0034567})
       if (std::abs(slider_motion(*slider_, t0_ + t)(0) - m0(0)) > best) {
@@ -398,10 +401,13 @@ ModalReference::ModalReference(const Model& model, const Dae& dae, double t_star
   Q += I.Sbar.transpose() * (T_a_ * g);  // −S̄ᵀ·α with α = T_a·(0 − g)
   const Eigen::VectorXd Q_base = -I.Sbar.transpose() * (T_a_ * d_);  // per unit s̈
 
+  // the solver factors m_ff by Cholesky without reporting a failure: check it first
+  if (Eigen::LLT<Eigen::MatrixXd>(M).info() != Eigen::Success)
+    refuse(beam_ + ": m_ff is not positive definite (a massless body?); the reference needs " +
+           "every deformation dof to carry mass");
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(
       K, M, Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
-  if (es.info() != Eigen::Success)
-    refuse(beam_ + ": K·φ = ω²·m_ff·φ failed (m_ff not positive definite: a massless body?)");
+  if (es.info() != Eigen::Success) refuse(beam_ + ": the eigensolver K·φ = ω²·m_ff·φ failed");
   const Eigen::VectorXd w2 = es.eigenvalues();
   if (!(w2(0) > 0.0))
     refuse(beam_ + ": K is singular (smallest ω² = " + exact_text(w2(0)) +

@@ -4,10 +4,11 @@
 // Scenes: one FlexibleBody (one segment, no geometric stiffening), its frame_a either clamped (a
 // World or Fixed at its node) or carried by a Prismatic with a prescribed sine motion from a
 // clamped node; at frame_b nothing or loads (WorldForce, WorldTorque, FrameForce, FrameTorque)
-// that are constant from the start (steps); gravity from the World. Everything is read from the
-// components: the beam's FlexibleData (K, m_ff, C, S̄, frame_b's dofs), and the loads, the clamp's
-// pose and the prismatic's motion by evaluating those components' own residuals at chosen values
-// of their variables (the residual is the only public view of their time functions).
+// that are constant from the start (steps); gravity from the World. Loads at frame_a's node go
+// into the clamp or the drive and never reach the beam: they are allowed and ignored. Everything is
+// read from the components: the beam's FlexibleData (K, m_ff, C, S̄, frame_b's dofs), and the loads,
+// the clamp's pose and the prismatic's motion by evaluating those components' own residuals at
+// chosen values of their variables (the residual is the only public view of their time functions).
 //
 // Equations. With frame_a's angular velocity and acceleration zero (a clamp or a prismatic keeps
 // the orientation T_a), the elastic equations of components/flexible_body.hpp reduce to

@@ -10,6 +10,7 @@
 #include "components/dyn_beam.hpp"
 #include "components/fixed.hpp"
 #include "components/forces.hpp"
+#include "components/prismatic.hpp"
 #include "core/errors.hpp"
 #include "tests/support.hpp"
 
@@ -251,6 +252,76 @@ TEST(ModalReference, RefusesALoadThatIsNotAStep) {
               std::string::npos)
         << e.what();
   }
+}
+
+/// World — slider — beam with the slider's axis as given; the refusal message, or "".
+std::string slider_refusal(const AxisParams& axis) {
+  Model m;
+  auto& world = m.add<World>("world", World::Params{Vec3d::Zero()});
+  Prismatic::Params sp;
+  sp.n = Vec3d(0, 1, 0);
+  sp.axis = axis;
+  auto& slider = m.add<Prismatic>("slider", sp);
+  auto& beam = m.add<DynBeam>("beam", DynBeam::Params{});
+  m.connect(world.frame_b, slider.frame_a);
+  m.connect(slider.frame_b, beam.frame_a);
+  const Dae dae = assemble(m);
+  try {
+    modal_reference(m, dae, {0.0, 0.01, 0.02});
+  } catch (const ModelError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ModalReference, RefusesABaseMotionThatIsNotAPrescribedSine) {
+  AxisParams ramp;
+  ramp.motion = TimeFunction::ramp(0.1, 0.5);  // ṡ constant, s̈ = 0: no Ω fits
+  EXPECT_NE(slider_refusal(ramp).find("slider: the prescribed motion is not a sine"),
+            std::string::npos)
+      << slider_refusal(ramp);
+  AxisParams late;
+  late.motion = TimeFunction::sine(0.1, 10.0, 0.0, 0.0, 0.015);  // starts at 0.015 s, not at 0
+  EXPECT_NE(slider_refusal(late).find("slider"), std::string::npos) << slider_refusal(late);
+  AxisParams free;  // a free axis moves with the beam's reaction
+  EXPECT_NE(slider_refusal(free).find("the axis is free"), std::string::npos)
+      << slider_refusal(free);
+}
+
+TEST(ModalReference, MatchesTightIdaOnASineBaseMotionWithPhaseAndOffset) {
+  // s = 0.02 + 0.1·sin(2π·10·t + 0.3): s̈(0) ≠ 0, so the fit needs both its sine and cosine
+  // parts, and frame_a starts at s(0) ≠ 0; the equations are linear (ω = ż = 0), so IDA's
+  // error at rtol 1e-10 bounds the difference, as for TranslationY
+  Model m;
+  auto& world = m.add<World>("world", World::Params{Vec3d::Zero()});
+  Prismatic::Params sp;
+  sp.n = Vec3d(0, 0.6, 0.8);
+  sp.axis.motion = TimeFunction::sine(0.1, 10.0, 0.3, 0.02);
+  auto& slider = m.add<Prismatic>("slider", sp);
+  DynBeam::Params bp;
+  bp.damping = RayleighDamping::material(0.1, 41.13);
+  auto& beam = m.add<DynBeam>("beam", bp);
+  m.connect(world.frame_b, slider.frame_a);
+  m.connect(slider.frame_b, beam.frame_a);
+  const Dae dae = assemble(m);
+  const test::Trajectory tr = test::simulate_into_memory(dae, test::tight(0.03, 1e-4));
+  const ReferenceTable r = modal_reference(m, dae, tr.t);
+  double worst = 0.0, peak = 0.0, worst_r = 0.0;
+  for (const std::string& n : kTip) {
+    const std::vector<double> ref = r.column(n);
+    for (std::size_t k = 0; k < tr.t.size(); ++k) {
+      worst = std::max(worst, std::abs(ref[k] - tr(n, k)));
+      peak = std::max(peak, std::abs(ref[k]));
+    }
+  }
+  for (int i = 1; i <= 3; ++i) {
+    const std::string n = "beam.frame_b.r_0[" + std::to_string(i) + "]";
+    const std::vector<double> ref = r.column(n);
+    for (std::size_t k = 0; k < tr.t.size(); ++k)
+      worst_r = std::max(worst_r, std::abs(ref[k] - tr(n, k)));
+  }
+  EXPECT_LT(worst, 2e-8 * peak);
+  EXPECT_LT(worst_r, 2e-8 * 0.12);  // the tip moves with the base, |s| ≤ 0.12 m
 }
 
 TEST(ModalReference, RefusesDampingThatCouplesTheModes) {
