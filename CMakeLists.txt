@@ -79,7 +79,8 @@ add_library(flexframe_models
   models/spin_up.cpp
   models/thesis.cpp
   models/thesis_report.cpp
-  models/modal_reference.cpp)
+  models/modal_reference.cpp
+  models/bare_ode.cpp)
 target_link_libraries(flexframe_models PUBLIC flexframe_core)
 
 # ---- command line

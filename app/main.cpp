@@ -8,9 +8,11 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -23,6 +25,7 @@
 #include "core/csv_writer.hpp"
 #include "core/errors.hpp"
 #include "core/text.hpp"
+#include "models/bare_ode.hpp"
 #include "models/modal_reference.hpp"
 #include "models/registry.hpp"
 #include "models/thesis_report.hpp"
@@ -425,6 +428,82 @@ int reference(const ReferenceArgs& a) {
   return kDone;
 }
 
+/// The options of `bench overhead`, as given.
+struct OverheadArgs {
+  RunArgs run;
+  int repeat = 3;
+};
+
+/// The median of a few timings (they are noisy on a shared machine).
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+/// The model against the bare linear ODE of its own beam (models/bare_ode.hpp): the same solver
+/// options and output grid, run in turn `repeat` times in this process; prints the CPU times,
+/// their ratio and how far the two q histories are apart.
+int bench_overhead(const OverheadArgs& a) {
+  if (a.repeat < 1 || a.repeat > 100)
+    throw ff::ParameterError("--repeat must be a whole number from 1 to 100, got " +
+                             std::to_string(a.repeat));
+  Built b = build(a.run.model, a.run.sets);
+  const ff::SolverOptions o = solver_options(*b.spec, a.run);
+  const std::unique_ptr<ff::Model> bare_model = ff::bare_linear_ode(*b.model, b.dae);
+  const ff::Dae bare = ff::assemble(*bare_model, b.spec->name + " (bare ODE)");
+  // the columns both have: the beam's q[i]
+  std::vector<std::pair<int, int>> q;  // (model variable, bare variable)
+  for (const std::string& name : bare.variable_names())
+    if (name.find(".q[") != std::string::npos) q.emplace_back(b.dae.find(name), bare.find(name));
+  struct Timed {
+    ff::SolverStats stats;
+    std::vector<double> cpu;
+    std::vector<std::vector<double>> q;  // per output, of the first run
+  };
+  auto time_runs = [&](const ff::Dae& dae, bool is_model) {
+    Timed r;
+    for (int k = 0; k < a.repeat; ++k) {
+      const std::clock_t start = std::clock();
+      r.stats = ff::simulate(dae, o, [&](double, const double* y, const double*) {
+        if (k > 0) return;
+        std::vector<double> row;
+        for (const auto& [model_var, bare_var] : q)
+          row.push_back(y[is_model ? model_var : bare_var]);
+        r.q.push_back(std::move(row));
+      });
+      r.cpu.push_back(static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC);
+    }
+    return r;
+  };
+  std::cout << b.spec->name << ": " << b.dae.size() << " unknowns against the bare ODE's "
+            << bare.size() << "; t = " << o.t_start << " .. " << o.t_end << " s, dt_out "
+            << o.dt_out << " s, " << ff::method_name(o.method) << ", rtol " << o.rtol << ", atol "
+            << o.atol << "; median of " << a.repeat << " runs each\n";
+  const Timed model = time_runs(b.dae, true);
+  const Timed plain = time_runs(bare, false);
+  double gap = 0.0, size = 0.0;
+  for (std::size_t k = 0; k < model.q.size() && k < plain.q.size(); ++k)
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      gap = std::max(gap, std::abs(model.q[k][i] - plain.q[k][i]));
+      size = std::max(size, std::abs(model.q[k][i]));
+    }
+  auto line = [&](const char* what, const Timed& r) {
+    std::cout << std::left << std::setw(9) << what << std::right << " cpu " << std::setprecision(4)
+              << median(r.cpu) << " s, steps " << r.stats.steps << ", residuals "
+              << r.stats.residual_evals << ", Jacobians " << r.stats.jacobian_evals << ", "
+              << std::setprecision(3) << 1e6 * median(r.cpu) / std::max(1L, r.stats.steps)
+              << " us per step\n";
+  };
+  line("model", model);
+  line("bare ODE", plain);
+  std::cout << "overhead: " << std::setprecision(3) << median(model.cpu) / median(plain.cpu)
+            << "x the bare ODE's CPU time\n";
+  std::cout << "q histories apart by " << std::setprecision(3) << (size > 0 ? gap / size : gap)
+            << " of max|q| (the model is linear with the thesis's torque port)\n";
+  return kDone;
+}
+
 /// Figures like the thesis's 10–19, from the CSV files of `flexframe thesis`.
 void plot_thesis(const std::string& dir) {
   const std::vector<ff::PlotSeries> u = {
@@ -530,6 +609,19 @@ int main(int argc, char** argv) {
                          "also write the equilibrium as one CSV row with the columns of `run`");
 
   ReferenceArgs rfa;
+  OverheadArgs oa;
+  auto* bench_cmd = app.add_subcommand("bench", "measurements: overhead");
+  bench_cmd->require_subcommand(1);
+  auto* overhead_cmd = bench_cmd->add_subcommand(
+      "overhead", "CPU time of a clamped-beam model against the bare linear ODE of its own beam");
+  overhead_cmd->add_option("MODEL", oa.run.model, "model name")->required();
+  overhead_cmd->add_option("--set", oa.run.sets, "parameter NAME=VALUE");
+  overhead_cmd->add_option("--t-end", oa.run.t_end, "end time [s]");
+  overhead_cmd->add_option("--dt-out", oa.run.dt_out, "output interval [s]");
+  overhead_cmd->add_option("--rtol", oa.run.rtol, "relative tolerance");
+  overhead_cmd->add_option("--atol", oa.run.atol, "absolute tolerance");
+  overhead_cmd->add_option("--repeat", oa.repeat, "runs of each, for the median (3)");
+
   auto* reference_cmd = app.add_subcommand(
       "reference", "exact modal solution of a linear clamped-beam scene (steps, sine base motion)");
   reference_cmd->add_option("MODEL", rfa.model, "model name")->required();
@@ -572,6 +664,7 @@ int main(int argc, char** argv) {
     if (structure_cmd->parsed()) return structure(model, sets);
     if (static_cmd->parsed()) return solve_static(sa);
     if (reference_cmd->parsed()) return reference(rfa);
+    if (overhead_cmd->parsed()) return bench_overhead(oa);
     if (thesis_cmd->parsed()) {
       std::cout << ff::run_thesis(thesis_out).to_text();
       std::cout << "CSV files in " << thesis_out << "/\n";

@@ -429,6 +429,7 @@ ModalReference::ModalReference(const Model& model, const Dae& dae, double t_star
     refuse(beam_ + ": the damping couples the modes (|φᵢᵀ·C·φⱼ| up to " + exact_text(coupling_) +
            " of √(cᵢᵢ·cⱼⱼ)); the reference needs C = α1·m_ff + α2·K");
   if (zeta_.minCoeff() < 0.0) refuse(beam_ + ": negative modal damping");
+  q_step_ = Q;
   p_step_ = phi_.transpose() * Q;
   p_base_ = phi_.transpose() * Q_base;
 

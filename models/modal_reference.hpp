@@ -75,6 +75,12 @@ class ModalReference {
   const Eigen::VectorXd& zeta() const { return zeta_; }    ///< modal damping ratios
   /// The largest |φᵢᵀ·C·φⱼ| (i ≠ j) relative to √(cᵢᵢ·cⱼⱼ) over the mode pairs.
   double damping_coupling() const { return coupling_; }
+  /// The beam component's name.
+  const std::string& beam() const { return beam_; }
+  /// The generalised load of the steps and gravity on the deformation dofs, Q_b − S̄ᵀ·α [N|N·m].
+  const Eigen::VectorXd& step_load() const { return q_step_; }
+  /// Whether frame_a is driven by a prescribed motion (a Prismatic).
+  bool base_motion() const { return base_; }
   /// One paragraph: the scene, the modes (how many over-damped), the forcing.
   std::string describe() const;
 
@@ -83,7 +89,8 @@ class ModalReference {
   int n_ = 0;
   Eigen::MatrixXd phi_;  // mass-normalised modes, one per column
   Eigen::VectorXd omega_, zeta_;
-  Eigen::VectorXd p_step_;  // modal force of the constant loads and gravity
+  Eigen::VectorXd q_step_;  // generalised force of the constant loads and gravity
+  Eigen::VectorXd p_step_;  // its modal force
   Eigen::VectorXd p_base_;  // modal force per unit base acceleration s''(t) [per m/s²]
   double coupling_ = 0.0;
   double t0_ = 0.0;

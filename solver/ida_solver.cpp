@@ -357,6 +357,13 @@ SolverStats simulate_ida(const Dae& dae, const SolverOptions& o, const OutputFn&
   };
   SolverStats done;  // counters of finished segments (IDAReInit resets IDA's)
   AlgebraicSolve projector(dae);
+  // The projection's backward error perturbs the algebraic unknowns as a relative error of that
+  // size in the states would (its row sizes include the states' terms): 1e-3·rtol keeps it a
+  // thousand times below the integration error. At 1e-13, the rounding floor of a large beam,
+  // the simplified Newton stalled and every output fell back to a full Newton with fresh
+  // Jacobians (ForceXZTorqueXZ at nelm 20 and dt_out 1e-4: 30 s of CPU against 0.35 s for the
+  // bare linear ODE, `flexframe bench overhead`).
+  projector.set_tolerance(std::max(1e-13, 1e-3 * o.rtol));
   std::vector<double> y_out, yp_out;
   auto solve_to = [&](double t_target, double& t_ret) {
     SolverStats now = done;

@@ -235,9 +235,9 @@ void AlgebraicSolve::solve(double time, const std::vector<double>& y_diff, std::
   };
   g.fixed_terms = &fixed_;
   u0_ = u;
-  if (reuse && newton_.solve_simplified(g, u, 1e-13, 6)) return;
+  if (reuse && newton_.solve_simplified(g, u, tol_, 6)) return;
   u = u0_;
-  const NewtonOutcome out = newton_.solve(g, u, 1e-14, 60);  // backward error at rounding level
+  const NewtonOutcome out = newton_.solve(g, u, 0.1 * tol_, 60);
   if (!out.converged) {
     std::vector<double> r(n);
     g.residual(u, r);

@@ -59,6 +59,11 @@ class AlgebraicSolve {
   void solve(double time, const std::vector<double>& y_diff, std::vector<double>& u, bool reuse);
   /// Makes (y, y') consistent at t, keeping the differential y.
   void project(double t, std::vector<double>& y, std::vector<double>& yp);
+  /// The normwise backward error solve() aims at: `target` with the last factorisation, a tenth
+  /// of it with fresh Jacobians. Default 1e-13, the rounding level of small models; an output
+  /// projection needs only well below the integration error (ida_solver.cpp), and the rounding
+  /// floor rises with the model's size.
+  void set_tolerance(double target) { tol_ = target; }
   /// Evaluations so far, for SolverStats: residuals, and Newton matrices (two AD Jacobians each).
   long residual_evals() const { return residual_evals_; }
   long jacobian_evals() const { return jacobian_evals_; }
@@ -69,6 +74,7 @@ class AlgebraicSolve {
   KluNewton newton_;
   Dae::Workspace ws_;
   std::vector<double> y_, yp_, j1_, u_, u0_, fixed_;
+  double tol_ = 1e-13;
 };
 
 /// "name (value)" for the `count` entries of largest magnitude.

@@ -95,5 +95,25 @@ TEST(MethodCli, Rk4AboveItsLimitFailsWithAdvice) {
                            HasSubstr("2.8/ω_max"), HasSubstr("--method genalpha or ida")));
 }
 
+TEST(BenchCli, OverheadPrintsTheRatioAndThatTheTwoRunsAgree) {
+  // the model and the bare ODE of its beam, same options; linear with the thesis's port, so their
+  // q histories agree to the integration error (rtol 1e-9: a few 1e-8 of max|q|)
+  const auto o = test::run_cli(
+      "bench overhead ForceXZTorqueXZ --t-end 0.02 --dt-out 1e-3 --rtol 1e-9 --repeat 1");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_THAT(o.out, AllOf(HasSubstr("bare ODE"), HasSubstr("overhead: "),
+                           HasSubstr("x the bare ODE's CPU time")));
+  const auto at = o.out.find("q histories apart by ");
+  ASSERT_NE(at, std::string::npos) << o.out;
+  EXPECT_LT(std::stod(o.out.substr(at + 20)), 1e-6) << o.out;
+}
+
+TEST(BenchCli, OverheadRefusesWhatItCannotCompare) {
+  const auto o = test::run_cli("bench overhead Pendulum");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_THAT(o.err, HasSubstr("beam"));
+  EXPECT_EQ(test::run_cli("bench overhead ForceXZTorqueXZ --repeat 0").status, 2);
+}
+
 }  // namespace
 }  // namespace flexframe

@@ -183,10 +183,13 @@ const std::vector<Vec3d>& stiffened_kane_tip(std::vector<double>* times = nullpt
     const test::Trajectory tr = test::simulate_into_memory(a.dae, kane_options(20.0));
     t = tr.t;
     const std::vector<Vec3d> u = tip_in_hub(tr, "beam.frame_b", kKaneL);
-    // for one beam the hub frame is frame_a: the deflection is the beam's own output u_b
+    // for one beam the hub frame is frame_a: the deflection is the beam's own output u_b. Both
+    // come from one output projection, consistent to its backward error 1e-3·rtol = 1e-8 times
+    // the size of the pose rows' terms (|r| ~ 8 m): ~1e-7 m (measured 1.2e-7 m); a kinematic
+    // error would show at 1e-3 m
     for (std::size_t k = 0; k < tr.t.size(); ++k)
       for (int i = 0; i < 3; ++i)
-        EXPECT_NEAR(u[k](i), tr("beam.u_b[" + std::to_string(i + 1) + "]", k), 1e-9);
+        EXPECT_NEAR(u[k](i), tr("beam.u_b[" + std::to_string(i + 1) + "]", k), 1e-6);
     return u;
   }();
   if (times) *times = t;
