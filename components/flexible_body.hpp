@@ -49,6 +49,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "components/beam/invariants.hpp"
@@ -365,8 +366,10 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
                 Rt_a * (zz.cross(p_b) + om.cross(om.cross(p_b)) + 2.0 * om.cross(ud_t) + udd_t)));
   r.set(s.kin_b.z, Vec3<S>(b.z - z_b));
 
-  // ---- balance of the whole body (rigid virtual motions) and its energy
-  {
+  // ---- balance of the whole body (rigid virtual motions) and its energy. In the AD passes of
+  // the Jacobian (S = Dual) these are dense rows, which dense_jacobian() gives: their values
+  // there are never read, and the integrals would be a third of the pass
+  if constexpr (!std::is_same_v<S, Dual>) {
     Vec3<S> f_res, t_res;
     balance(integrals(q, qd, qdd, w, v), a, b.f, b.t, u_t, th, f_res, t_res, energy);
     r.set(s.f, f_res);

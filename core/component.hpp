@@ -239,11 +239,12 @@ class Component {
   virtual void residual(const Eval<Dual>& x, Residual<Dual>& r) const = 0;
   virtual void residual(const Eval<Dep>& x, Residual<Dep>& r) const = 0;
 
-  /// Local equations (ascending) whose Jacobian rows dense_jacobian() gives instead of the AD
-  /// colouring. A row that uses nearly every variable (a beam's balance reads all its
-  /// deformations) shares a column with every other row, so the colouring would need one AD
-  /// direction per column it touches and the Jacobian would cost O(N²); excluded, the other rows
-  /// colour in a few directions. Valid after prepare().
+  /// Local equations whose Jacobian rows dense_jacobian() gives instead of the AD colouring (the
+  /// AD pass, residual() with Dual, need not compute them: their values there are not read). A row
+  /// that uses nearly every variable (a beam's balance reads all its deformations) shares a column
+  /// with every other row, so the colouring would need one AD direction per column it touches and
+  /// the Jacobian would cost O(N²); excluded, the other rows colour in a few directions. Valid
+  /// after prepare().
   virtual const std::vector<int>& dense_equations() const;
   /// The rows dense_equations() of ∂F/∂y (into dy) and ∂F/∂y' (into dyp), exact, row-major: row k
   /// at k·n_local(), zeroed by the caller. Only entries in the row's structural pattern (what
