@@ -235,8 +235,11 @@ std::string SolverStats::to_text() const {
   s << "steps " << steps << ", residual evaluations " << residual_evals << ", Jacobian evaluations "
     << jacobian_evals << ", linear solver setups " << linear_setups << ", Newton iterations "
     << nonlinear_iterations << ", Newton failures " << nonlinear_failures
-    << ", error test failures " << error_test_failures << ", outputs " << outputs << ", last step "
-    << last_step << " s";
+    << ", error test failures " << error_test_failures << ", outputs " << outputs;
+  if (output_residual_evals > 0)
+    s << " (projection: " << output_residual_evals << " residuals, " << output_jacobian_evals
+      << " Newton matrices)";
+  s << ", last step " << last_step << " s";
   return s.str();
 }
 
@@ -415,6 +418,8 @@ SolverStats simulate_ida(const Dae& dae, const SolverOptions& o, const OutputFn&
   stats = done;
   add_counters(stats);
   stats.outputs = outputs;
+  stats.output_residual_evals = projector.residual_evals();
+  stats.output_jacobian_evals = projector.jacobian_evals();
   return stats;
 }
 

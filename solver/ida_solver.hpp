@@ -56,6 +56,9 @@ struct SolverOptions {
 struct SolverStats {
   long steps = 0, residual_evals = 0, jacobian_evals = 0, linear_setups = 0;
   long nonlinear_iterations = 0, nonlinear_failures = 0, error_test_failures = 0;
+  /// Work of making the outputs consistent (AlgebraicSolve): residual evaluations, and Newton
+  /// matrices (each two AD Jacobians and a KLU factorisation).
+  long output_residual_evals = 0, output_jacobian_evals = 0;
   int outputs = 0;
   double last_step = 0.0;
   std::string to_text() const;
