@@ -226,25 +226,50 @@ Dae assemble(Model& model, const std::string& model_name) {
   return Assembler::run(model, model_name);
 }
 
+/// Stage results passed on: the connection sets as nodes.
+struct Assembler::Topology {
+  std::vector<Component*> components;  ///< canonical order (by name, digits as numbers)
+  std::vector<const Frame*> frames;    ///< every frame of every component, in that order
+  std::unordered_map<const Frame*, int> frame_id;
+  std::vector<int> node_of;                   ///< frame -> node
+  std::vector<std::vector<int>> node_frames;  ///< node -> its frames
+  Vec3d gravity = Vec3d::Zero();
+  const Component* world = nullptr;
+  int n_nodes() const { return static_cast<int>(node_frames.size()); }
+  int node(const Frame* f) const { return node_of[frame_id.at(f)]; }
+};
+
 Dae Assembler::run(Model& model, const std::string& model_name) {
   Dae dae;
-  StructureReport& report = dae.report_;
-  report.model_name = model_name;
+  dae.report_.model_name = model_name;
+  const Topology t = topology(model, dae.report_);
+  const std::set<const Component*> roots = spanning_forest(t, dae.report_);
+  for (Component* c : t.components) c->prepare(roots.count(c) > 0, t.gravity);  // declare
+  index(t, dae);
+  const graph::Incidence incidence = pattern(dae);
+  const graph::IndexAnalysis analysis = check_structure(incidence, dae);
+  classify(incidence, analysis, dae);
+  scatter(incidence, dae);
+  outputs(model, dae);
+  return dae;
+}
+
+Assembler::Topology Assembler::topology(Model& model, StructureReport& report) {
+  const std::string& model_name = report.model_name;
+  Topology t;
   // Canonical order: components by name, so that the DAE (and every result, to the last bit)
   // does not depend on the order in which components were added or connections written.
-  std::vector<Component*> components;
-  for (const auto& c : model.components()) components.push_back(c.get());
-  std::sort(components.begin(), components.end(), [](const Component* a, const Component* b) {
+  for (const auto& c : model.components()) t.components.push_back(c.get());
+  std::sort(t.components.begin(), t.components.end(), [](const Component* a, const Component* b) {
     return natural_less(a->name(), b->name());
   });
-  report.n_components = static_cast<int>(components.size());
+  report.n_components = static_cast<int>(t.components.size());
   report.n_connections = static_cast<int>(model.connections().size());
-  if (components.empty()) throw ModelError(model_name + ": the model has no components");
+  if (t.components.empty()) throw ModelError(model_name + ": the model has no components");
 
-  // ---- topology: connection sets -> nodes
-  std::vector<const Frame*> frames;
-  std::unordered_map<const Frame*, int> frame_id;
-  for (Component* c : components)
+  std::vector<const Frame*>& frames = t.frames;
+  std::unordered_map<const Frame*, int>& frame_id = t.frame_id;
+  for (Component* c : t.components)
     for (const Frame* f : c->frames()) {
       frame_id[f] = static_cast<int>(frames.size());
       frames.push_back(f);
@@ -263,8 +288,9 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
         join(unconnected, ", ") + ": frame" + (unconnected.size() > 1 ? "s are" : " is") +
         " not connected; connect it (only World, RigidBody and BodyShape frames may stay open)");
 
-  std::vector<int> node_of(frames.size());
-  std::vector<std::vector<int>> node_frames;
+  std::vector<int>& node_of = t.node_of;
+  std::vector<std::vector<int>>& node_frames = t.node_frames;
+  node_of.resize(frames.size());
   {
     std::unordered_map<int, int> node_of_set;
     for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -275,36 +301,37 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
       node_frames[it->second].push_back(static_cast<int>(i));
     }
   }
-  const int n_nodes = static_cast<int>(node_frames.size());
-  report.n_nodes = n_nodes;
-  auto node = [&](const Frame* f) { return node_of[frame_id.at(f)]; };
+  report.n_nodes = t.n_nodes();
 
-  Vec3d gravity = Vec3d::Zero();
-  const Component* world = nullptr;
-  for (Component* c : components) {
+  const Component*& world = t.world;
+  for (Component* c : t.components) {
     if (!c->gravity()) continue;
     if (world)
       throw ModelError(c->name() + ": a second World (the first is " + world->name() +
                        "); a model has one World");
     world = c;
-    gravity = *c->gravity();
+    t.gravity = *c->gravity();
   }
   {
     std::ostringstream g;
     if (world)
-      g << "(" << gravity(0) << ", " << gravity(1) << ", " << gravity(2) << ") m/s² from "
+      g << "(" << t.gravity(0) << ", " << t.gravity(1) << ", " << t.gravity(2) << ") m/s² from "
         << world->name();
     else
       g << "none (the model has no World)";
     report.gravity = g.str();
   }
 
-  // ---- forest: one source or one enabled root per tree; no loops
-  Forest forest(n_nodes);
-  for (Component* c : components)
+  return t;
+}
+
+std::set<const Component*> Assembler::spanning_forest(const Topology& t, StructureReport& report) {
+  std::set<const Component*> roots;
+  Forest forest(t.n_nodes());
+  for (Component* c : t.components)
     for (const Link& l : c->links()) {
       if (l.kind != Link::Kind::kEdge) continue;
-      const int na = node(l.a), nb = node(l.b);
+      const int na = t.node(l.a), nb = t.node(l.b);
       if (forest.trees.find(na) == forest.trees.find(nb)) {
         auto members = forest.path(na, nb);
         members.push_back(c);
@@ -316,26 +343,25 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
     }
   std::map<int, std::vector<std::pair<const Component*, int>>> sources;
   std::map<int, std::vector<const Component*>> candidates;
-  for (Component* c : components)
+  for (Component* c : t.components)
     for (const Link& l : c->links()) {
-      const int tree = forest.trees.find(node(l.a));
-      if (l.kind == Link::Kind::kSource) sources[tree].emplace_back(c, node(l.a));
+      const int tree = forest.trees.find(t.node(l.a));
+      if (l.kind == Link::Kind::kSource) sources[tree].emplace_back(c, t.node(l.a));
       if (l.kind == Link::Kind::kPotentialRoot) candidates[tree].push_back(c);
     }
   std::map<int, std::vector<std::string>> tree_members;  // a component in every tree it touches
-  for (Component* c : components) {
+  for (Component* c : t.components) {
     std::set<int> trees;
-    for (const Frame* f : c->frames()) trees.insert(forest.trees.find(node(f)));
+    for (const Frame* f : c->frames()) trees.insert(forest.trees.find(t.node(f)));
     for (int tree : trees) tree_members[tree].push_back(c->name());
   }
-  std::set<const Component*> roots;
   for (const auto& [tree, members] : tree_members) {
     const auto& src = sources[tree];
     if (src.size() > 1) {
       auto members_path = forest.path(src[0].second, src[1].second);
       members_path.insert(members_path.begin(), src[0].first);
       members_path.push_back(src[1].first);
-      throw_loop(members_path, *frames[node_frames[src[1].second][0]]);
+      throw_loop(members_path, *t.frames[t.node_frames[src[1].second][0]]);
     }
     if (src.size() == 1) {
       report.trees.push_back("held by " + src[0].first->name() + ": " + join(members, ", "));
@@ -360,25 +386,26 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
     report.trees.push_back("free, root " + root->name() + ": " + join(members, ", "));
   }
 
-  // ---- declare
-  for (Component* c : components) c->prepare(roots.count(c) > 0, gravity);
+  return roots;
+}
 
-  // ---- index variables and equations
-  std::vector<int> node_base(n_nodes, -1);
+void Assembler::index(const Topology& t, Dae& dae) {
+  StructureReport& report = dae.report_;
+  std::vector<int> node_base(t.n_nodes(), -1);
   auto add_var = [&](std::string name, double start, bool differential) {
     dae.var_names_.push_back(std::move(name));
     dae.start_.push_back(start);
     dae.differential_.push_back(differential);
     return static_cast<int>(dae.var_names_.size()) - 1;
   };
-  std::vector<int> first_flow(frames.size());
-  for (Component* c : components) {
+  std::vector<int> first_flow(t.frames.size());
+  for (Component* c : t.components) {
     Dae::Slot slot;
     slot.component = c;
     slot.global.resize(c->n_local());
     slot.differential.assign(c->n_local(), false);
     for (const Frame* f : c->frames()) {
-      const int n = node(f);
+      const int n = t.node(f);
       if (node_base[n] < 0) {
         const auto names = potential_names(f->path());
         for (int j = 0; j < FrameLayout::potentials; ++j) {
@@ -394,7 +421,7 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
             f->path() + (j < 3 ? ".f[" : ".t[") + std::to_string(j % 3 + 1) + "]";
         slot.global[f->local() + FrameLayout::f + j] = add_var(name, 0.0, false);
       }
-      first_flow[frame_id.at(f)] = slot.global[f->local() + FrameLayout::f];
+      first_flow[t.frame_id.at(f)] = slot.global[f->local() + FrameLayout::f];
     }
     const int n_frame_vars = static_cast<int>(c->frames().size()) * FrameLayout::size;
     for (int k = 0; k < c->n_internal(); ++k) {
@@ -417,19 +444,19 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
     c->breakpoints(dae.breakpoints_);
     dae.slots_.push_back(std::move(slot));
   }
-  for (int n = 0; n < n_nodes; ++n) {
+  for (int n = 0; n < t.n_nodes(); ++n) {
     Dae::ConnectionSum sum;
     sum.eq_offset = static_cast<int>(dae.eq_names_.size());
     std::vector<std::string> paths;
-    for (int fi : node_frames[n]) {
+    for (int fi : t.node_frames[n]) {
       sum.flows.push_back(first_flow[fi]);
-      paths.push_back(frames[fi]->path());
+      paths.push_back(t.frames[fi]->path());
     }
     const std::string set = "connect(" + join(paths, ",") + ")";
     for (int k = 0; k < 6; ++k) {
       dae.eq_names_.push_back(set + (k < 3 ? ".sum_f[" : ".sum_t[") + std::to_string(k % 3 + 1) +
                               "]");
-      dae.eq_owner_.push_back(&frames[node_frames[n][0]]->owner());
+      dae.eq_owner_.push_back(&t.frames[t.node_frames[n][0]]->owner());
     }
     report.n_connection += 6;
     dae.sums_.push_back(std::move(sum));
@@ -444,8 +471,10 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   report.n_equations = n_eq;
   for (int v = 0; v < n_var; ++v)
     if (dae.differential_[v]) report.states.push_back(dae.var_names_[v]);
+}
 
-  // ---- pattern: structural dependencies of each component's equations, from Dep
+graph::Incidence Assembler::pattern(Dae& dae) {
+  const int n_var = dae.n_, n_eq = static_cast<int>(dae.eq_names_.size());
   graph::Incidence incidence;
   incidence.n_equations = n_eq;
   incidence.n_variables = n_var;
@@ -516,7 +545,13 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
       for (int first : sum.flows)
         incidence.equations[sum.eq_offset + k].push_back({first + k, false});
 
-  // ---- balance, singularity, index
+  return incidence;
+}
+
+graph::IndexAnalysis Assembler::check_structure(const graph::Incidence& incidence, Dae& dae) {
+  const int n_var = dae.n_, n_eq = static_cast<int>(dae.eq_names_.size());
+  StructureReport& report = dae.report_;
+  const std::string& model_name = report.model_name;
   std::vector<bool> derivative_used(n_var, false);
   for (const auto& eq : incidence.equations)
     for (const auto& e : eq)
@@ -564,6 +599,12 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
         "and a component must state its kinematics at velocity and acceleration level too");
   }
   for (const auto& b : analysis.blocks) report.block_sizes.push_back(static_cast<int>(b.size()));
+  return analysis;
+}
+
+void Assembler::classify(const graph::Incidence& incidence, const graph::IndexAnalysis& analysis,
+                         Dae& dae) {
+  const int n_var = dae.n_;
   // derivative level: a block whose equations use some y' (a state's derivative, an unknown of
   // the index-1 system) or an unknown of a derivative-level block; blocks come in solve order
   dae.derivative_level_.assign(n_var, false);
@@ -579,7 +620,11 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
       if (!dae.differential_[v]) dae.derivative_level_[v] = true;
     }
   }
-  // ---- CSC pattern and scatter positions
+}
+
+void Assembler::scatter(const graph::Incidence& incidence, Dae& dae) {
+  const int n_var = dae.n_, n_eq = static_cast<int>(dae.eq_names_.size());
+  StructureReport& report = dae.report_;
   std::vector<std::vector<int>> rows_of(n_var);
   for (int e = 0; e < n_eq; ++e)
     for (const auto& entry : incidence.equations[e]) rows_of[entry.variable].push_back(e);
@@ -609,8 +654,9 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   for (Dae::ConnectionSum& sum : dae.sums_)
     for (int k = 0; k < 6; ++k)
       for (int first : sum.flows) sum.pos.push_back(position(sum.eq_offset + k, first + k));
+}
 
-  // ---- outputs: every frame's potentials and flows, every internal variable
+void Assembler::outputs(const Model& model, Dae& dae) {
   std::map<const Component*, const Dae::Slot*> slot_of;
   for (const Dae::Slot& slot : dae.slots_) slot_of[slot.component] = &slot;
   for (const auto& owned : model.components()) {  // declaration order
@@ -624,7 +670,6 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   for (std::size_t k = 0; k < dae.output_names_.size(); ++k)
     dae.aliases_.emplace_back(dae.output_names_[k], dae.output_vars_[k]);
   std::sort(dae.aliases_.begin(), dae.aliases_.end());
-  return dae;
 }
 
 }  // namespace flexframe

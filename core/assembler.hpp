@@ -1,18 +1,25 @@
-// core/assembler.hpp — Model -> Dae, in stages:
-//   topology   connection sets become nodes; every frame must be connected;
-//   forest     components' kinematic links form a spanning forest of the nodes: each tree has
-//              exactly one source (World, Fixed) or, lacking one, one enabled root body;
-//              an edge that would close a loop is refused (loop cuts are a later stage);
-//   declare    each component declares its variables and equations for its role;
-//   index      global variables (24 potentials per node, 6 flows per frame, internals) and
-//              equations (component blocks, then 6 connection sums per node);
-//   pattern    incidence from the structural scalar Dep; balance, singularity and index checks
-//              (core/graph.hpp); the CSC pattern and per-component scatter positions.
+// core/assembler.hpp — Model -> Dae, in stages (Assembler::run calls them in this order):
+//   topology         connection sets become nodes; every frame must be connected; gravity;
+//   spanning_forest  components' kinematic links form a spanning forest of the nodes: each tree
+//                    has exactly one source (World, Fixed) or, lacking one, one enabled root
+//                    body; an edge that would close a loop is refused (loop cuts: a later stage);
+//   declare          each component declares its variables and equations for its role;
+//   index            global variables (24 potentials per node, 6 flows per frame, internals) and
+//                    equations (component blocks, then 6 connection sums per node);
+//   pattern          incidence from the structural scalar Dep; misused derivatives, empty rows;
+//   check_structure  balance, singularity and index (core/graph.hpp), the BLT blocks;
+//   classify         what each unknown is for the solver: derivative level or not;
+//   scatter          the CSC pattern, per-component scatter positions, dense rows, colouring;
+//   outputs          the recorded names (every frame's potentials and flows, every internal).
+// Each stage reads the results of the earlier ones (Topology, the roots, the Dae's index,
+// graph::Incidence, graph::IndexAnalysis) and fills its part of the Dae.
 #pragma once
 
+#include <set>
 #include <string>
 
 #include "core/dae.hpp"
+#include "core/graph.hpp"
 #include "core/model.hpp"
 
 namespace flexframe {
@@ -28,6 +35,19 @@ class Assembler {
   static Dae run(Model& model, const std::string& model_name);
 
  private:
+  struct Topology;  // defined in assembler.cpp
+
+  static Topology topology(Model& model, StructureReport& report);
+  /// The components that own a free tree's rigid-body states.
+  static std::set<const Component*> spanning_forest(const Topology& t, StructureReport& report);
+  static void index(const Topology& t, Dae& dae);
+  static graph::Incidence pattern(Dae& dae);
+  static graph::IndexAnalysis check_structure(const graph::Incidence& incidence, Dae& dae);
+  static void classify(const graph::Incidence& incidence, const graph::IndexAnalysis& analysis,
+                       Dae& dae);
+  static void scatter(const graph::Incidence& incidence, Dae& dae);
+  static void outputs(const Model& model, Dae& dae);
+
   static void colour_columns(Dae::Slot& slot);
   /// Moves the entries of the component's dense rows (Component::dense_equations) from
   /// slot.jac to slot.dense_jac, before the colouring.
