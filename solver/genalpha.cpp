@@ -87,7 +87,7 @@ class GenAlpha final : public FixedStepMethod {
     // the factorisation of an earlier step serves while cj is the same; the last step of an output
     // interval differs from dt by rounding only (the simplified iteration checks convergence)
     bool ok = std::abs(cj - cj_factored_) <= 1e-6 * cj &&
-              newton_.solve_simplified(g, ys_, kStageTolerance, 8);
+              newton_.solve_simplified(g, ys_, kStageTolerance, kStageTolerance, 8).converged;
     if (!ok) {
       ys_ = guess_;
       const NewtonOutcome out = newton_.solve(g, ys_, kStageTolerance, 30);

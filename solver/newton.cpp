@@ -165,11 +165,22 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
   return out;
 }
 
-bool KluNewton::solve_simplified(const NewtonSystem& g, std::vector<double>& u, double tol,
-                                 int max_iterations) {
+SimplifiedOutcome KluNewton::solve_simplified(const NewtonSystem& g, std::vector<double>& u,
+                                              double tol, double floor_limit, int max_iterations) {
   Impl& m = *impl_;
-  if (!m.factored) return false;
+  SimplifiedOutcome out;
+  if (!m.factored) return out;
   const int n = m.dae.size();
+  // The row sizes from the factorised Jacobian's values and today's u: those of the last full
+  // solve are stale, and an acceleration row whose terms have grown since (a tip transient)
+  // would show its rounding as a backward error far above the target.
+  std::fill(m.row_scale.begin(), m.row_scale.end(), 0.0);
+  const double* values = SM_DATA_S(m.J.get());
+  for (int c = 0; c < n; ++c)
+    for (int p = m.dae.column_start()[c]; p < m.dae.column_start()[c + 1]; ++p)
+      m.row_scale[m.dae.row_index()[p]] += std::abs(values[p]) * (std::abs(u[c]) + 1.0);
+  if (g.fixed_terms)
+    for (int i = 0; i < n; ++i) m.row_scale[i] += (*g.fixed_terms)[i];
   auto backward = [&]() {
     double worst = 0.0;
     for (int i = 0; i < n; ++i) {
@@ -182,15 +193,27 @@ bool KluNewton::solve_simplified(const NewtonSystem& g, std::vector<double>& u, 
   double previous = INFINITY;
   for (int it = 0; it < max_iterations; ++it) {
     const double e = backward();
-    if (e <= tol) return true;
-    if (!(e < 0.5 * previous)) return false;  // too slow with the old factorisation
+    if (e <= tol) {
+      out.converged = true;
+      return out;
+    }
+    // No longer halving: at the rounding floor that is convergence (up to floor_limit), else
+    // the old factorisation is too far off. The floor of a stiff beam's acceleration rows can
+    // lie above tol: rounding in K·q over a small modal mass moves q̈, and the kinematic rows
+    // downstream (frame_b's z) show it, however good the factorisation.
+    if (!(e < 0.5 * previous)) {
+      out.converged = e <= floor_limit;
+      out.stalled_at = e;
+      return out;
+    }
     previous = e;
     for (int i = 0; i < n; ++i) NV_Ith_S(m.b.get(), i) = -m.r[i];
-    if (SUNLinSolSolve(m.ls.get(), m.J.get(), m.x.get(), m.b.get(), 0.0) != 0) return false;
+    if (SUNLinSolSolve(m.ls.get(), m.J.get(), m.x.get(), m.b.get(), 0.0) != 0) return out;
     for (int i = 0; i < n; ++i) u[i] += NV_Ith_S(m.x.get(), i);
     g.residual(u, m.r);
   }
-  return backward() <= tol;
+  out.converged = backward() <= tol;
+  return out;
 }
 
 AlgebraicSolve::AlgebraicSolve(const Dae& dae)
@@ -200,6 +223,7 @@ AlgebraicSolve::AlgebraicSolve(const Dae& dae)
       y_(dae.size()),
       yp_(dae.size()),
       j1_(dae.nnz()),
+      jy_(dae.nnz(), 0.0),
       fixed_(dae.size()) {}
 
 void AlgebraicSolve::solve(double time, const std::vector<double>& y_diff, std::vector<double>& u,
@@ -224,18 +248,31 @@ void AlgebraicSolve::solve(double time, const std::vector<double>& y_diff, std::
     // column j: dF/dy_j (algebraic) or dF/dy'_j = J(cj = 1) − J(cj = 0) (differential)
     dae_.jacobian(time, 0.0, y_.data(), yp_.data(), values, ws_);
     dae_.jacobian(time, 1.0, y_.data(), yp_.data(), j1_.data(), ws_);
-    std::fill(fixed_.begin(), fixed_.end(), 0.0);
     for (int c = 0; c < n; ++c)
       if (diff[c])
         for (int p = dae_.column_start()[c]; p < dae_.column_start()[c + 1]; ++p) {
-          // the held state y_c contributes |∂F/∂y_c|·|y_c| to its rows' rounding
-          fixed_[dae_.row_index()[p]] += std::abs(values[p]) * (std::abs(y_[c]) + 1.0);
+          jy_[p] = values[p];
           values[p] = j1_[p] - values[p];
         }
+    fixed_terms(y_diff);
   };
   g.fixed_terms = &fixed_;
+  fixed_terms(y_diff);  // for the simplified iterations: today's states, the last ∂F/∂y
   u0_ = u;
-  if (reuse && newton_.solve_simplified(g, u, tol_, 6)) return;
+  // A stall at a rounding floor within 10·tol_ is accepted, and the target is raised to twice
+  // the floor the last solves stalled at (decaying, at most 10·tol_): iterating down to a floor
+  // costs a residual per output and proves nothing. Above 10·tol_ a fresh Newton matrix is
+  // taken: at 100·tol_ the spin-up's two views of one tip (tests/models/spin_up_test.cpp) came
+  // 2e-6 m apart, 20 times the 1e-3·rtol the projection promises.
+  floor_ *= 0.9;
+  const double target = std::min(std::max(tol_, 2.0 * floor_), 10.0 * tol_);
+  if (reuse) {
+    const SimplifiedOutcome s = newton_.solve_simplified(g, u, target, 10.0 * tol_, 6);
+    if (s.converged) {
+      floor_ = std::max(floor_, s.stalled_at);
+      return;
+    }
+  }
   u = u0_;
   const NewtonOutcome out = newton_.solve(g, u, 0.1 * tol_, 60);
   if (!out.converged) {
@@ -250,6 +287,16 @@ void AlgebraicSolve::solve(double time, const std::vector<double>& y_diff, std::
     s << "; largest residuals: " << largest(dae_.equation_names(), r, 5);
     throw SolverError(s.str());
   }
+}
+
+void AlgebraicSolve::fixed_terms(const std::vector<double>& y_diff) {
+  // each held state y_c contributes |∂F/∂y_c|·(|y_c| + 1) to its rows' rounding
+  const auto& diff = dae_.differential();
+  std::fill(fixed_.begin(), fixed_.end(), 0.0);
+  for (int c = 0; c < dae_.size(); ++c)
+    if (diff[c])
+      for (int p = dae_.column_start()[c]; p < dae_.column_start()[c + 1]; ++p)
+        fixed_[dae_.row_index()[p]] += std::abs(jy_[p]) * (std::abs(y_diff[c]) + 1.0);
 }
 
 void AlgebraicSolve::project(double t, std::vector<double>& y, std::vector<double>& yp) {

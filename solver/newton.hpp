@@ -28,6 +28,11 @@ struct NewtonOutcome {
   int singular_column = -1;    ///< KLU's singular column when the Jacobian is singular
 };
 
+struct SimplifiedOutcome {
+  bool converged = false;
+  double stalled_at = 0.0;  ///< the backward error it stalled at (its rounding floor), or 0
+};
+
 /// Newton with KLU on the pattern of one Dae; the KLU objects are made once and reused.
 class KluNewton {
  public:
@@ -40,10 +45,12 @@ class KluNewton {
   /// Never throws for a singular Jacobian or non-convergence: the outcome says so.
   NewtonOutcome solve(const NewtonSystem& g, std::vector<double>& u, double tol,
                       int max_iterations);
-  /// Newton iterations with the factorisation of the last solve() (no new Jacobian); false if
-  /// there is none, or the iterations do not at least halve the backward error each time.
-  bool solve_simplified(const NewtonSystem& g, std::vector<double>& u, double tol,
-                        int max_iterations);
+  /// Newton iterations with the factorisation of the last solve() (no new Jacobian), until the
+  /// backward error is at most `tol`. When an iteration no longer halves it, that is its
+  /// rounding floor: converged if within floor_limit. Not converged if there is no
+  /// factorisation.
+  SimplifiedOutcome solve_simplified(const NewtonSystem& g, std::vector<double>& u, double tol,
+                                     double floor_limit, int max_iterations);
 
  private:
   struct Impl;
@@ -69,12 +76,16 @@ class AlgebraicSolve {
   long jacobian_evals() const { return jacobian_evals_; }
 
  private:
+  /// fixed_ from the last Newton matrix's ∂F/∂y (jy_) of the differential columns and y_diff.
+  void fixed_terms(const std::vector<double>& y_diff);
+
   long residual_evals_ = 0, jacobian_evals_ = 0;
   const Dae& dae_;
   KluNewton newton_;
   Dae::Workspace ws_;
-  std::vector<double> y_, yp_, j1_, u_, u0_, fixed_;
+  std::vector<double> y_, yp_, j1_, jy_, u_, u0_, fixed_;
   double tol_ = 1e-13;
+  double floor_ = 0.0;  ///< backward error the last simplified solves stalled at, decaying
 };
 
 /// "name (value)" for the `count` entries of largest magnitude.

@@ -38,6 +38,7 @@ target_link_options(memory_scaling_test PRIVATE
   -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free)
 flexframe_test(models thesis_report)
 flexframe_test(models solver_robustness)
+flexframe_test(models output_projection)
 flexframe_test(models bare_ode)
 flexframe_test(models segmented_beam)
 flexframe_test(models spin_up)
