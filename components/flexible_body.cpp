@@ -146,12 +146,11 @@ void FlexibleBody::declare(Declaration& d) {
     for (const Eqs& e : {s.f, s.t})
       for (int k = 0; k < 3; ++k) dense_eqs_.push_back(e.offset + k);
   for (int k = 0; k < 3; ++k) dense_eqs_.push_back(energy_.offset + k);
-  // the residual's q, qd, qdd, S_kl·q, S_kl·qd, elastic residual: 22·N; dense_jacobian also
-  // needs S_klᵀ·q and S_klᵀ·qdd (18·N) and m_ff·qd, K·q (2·N) in the double scratch
-  const std::size_t size = (3 + 9 + 9 + 1) * static_cast<std::size_t>(n);
-  scratch_d_.assign(size + 20 * static_cast<std::size_t>(n), 0.0);
-  scratch_dual_.assign(size, Dual(0.0));
-  scratch_dep_.assign(size, Dep(0.0));
+}
+
+ScratchSize FlexibleBody::scratch_size() const {
+  const auto n = static_cast<std::size_t>(p_.data->inv.n);
+  return {kScratchPerDof * n, kScratchDoublesPerDof * n};
 }
 
 void FlexibleBody::dense_jacobian(const Eval<double>& x, double* dy, double* dyp) const {
@@ -167,17 +166,18 @@ void FlexibleBody::dense_jacobian(const Eval<double>& x, double* dy, double* dyp
   for (int k = 0; k < 3; ++k)  // energy residual E − Σ(segment energies): ∂/∂E = 1
     dy[static_cast<std::size_t>(energy_row + k) * n_loc + energy_vars_.local + k] = 1.0;
 
-  std::vector<double>& buf = scratch_d_;
-  std::fill(buf.begin(), buf.end(), 0.0);
-  double* q = buf.data();
+  // the residual's layout in the scalars (its elastic block unused), the rest in the doubles
+  const std::size_t size = kScratchPerDof * static_cast<std::size_t>(n),
+                    size_d = kScratchDoublesPerDof * static_cast<std::size_t>(n);
+  double* q = x.scratch(size);
   double* qd = q + n;
   double* qdd = qd + n;
-  double* w = qdd + n;         // S_kl·q
-  double* v = w + 9 * n;       // S_kl·qd
-  double* wt = v + 9 * n + n;  // S_klᵀ·q (after the residual's n-long elastic block)
-  double* xt = wt + 9 * n;     // S_klᵀ·qdd
-  double* mqd = xt + 9 * n;    // m_ff·qd
-  double* kq = mqd + n;        // K·q
+  double* w = qdd + n;                     // S_kl·q
+  double* v = w + 9 * n;                   // S_kl·qd
+  double* wt = x.scratch_doubles(size_d);  // S_klᵀ·q
+  double* xt = wt + 9 * n;                 // S_klᵀ·qdd
+  double* mqd = xt + 9 * n;                // m_ff·qd
+  double* kq = mqd + n;                    // K·q
   // y += Aᵀ·x for a compressed column-major A
   auto multiply_transpose_add = [](const SparseMatrixd& A, const double* x, double* y) {
     for (int c = 0; c < A.outerSize(); ++c)
@@ -191,7 +191,8 @@ void FlexibleBody::dense_jacobian(const Eval<double>& x, double* dy, double* dyp
     const int a_first = j == 0 ? frame_a.local() : joints_[j - 1];
     const int b_first = j == n_seg - 1 ? frame_b.local() : joints_[j];
     const double b_sign = j == n_seg - 1 ? 1.0 : -1.0;
-    std::fill(buf.begin(), buf.end(), 0.0);
+    std::fill(q, q + size, 0.0);
+    std::fill(wt, wt + size_d, 0.0);
     for (int i = 0; i < n; ++i) {
       q[i] = x(Var{s.q.local + i});
       qd[i] = x(Var{s.qd.local + i});
@@ -296,13 +297,13 @@ void FlexibleBody::dense_jacobian(const Eval<double>& x, double* dy, double* dyp
   }
 }
 
-void FlexibleBody::check_solution(const double* y, std::vector<std::string>& warnings) const {
+void FlexibleBody::check_solution(const Eval<double>& x, std::vector<std::string>& warnings) const {
   const FlexibleData& D = *p_.data;
   double worst = 0.0;
   int where = 0;
   for (int j = 0; j < p_.segments; ++j) {
     Vec3d th;
-    for (int k = 0; k < 3; ++k) th(k) = y[segments_[j].q.local + D.theta_b[k]];
+    for (int k = 0; k < 3; ++k) th(k) = x(Var{segments_[j].q.local + D.theta_b[k]});
     if (th.norm() > worst) worst = th.norm(), where = j;
   }
   if (!(worst > kRotationLimit)) return;

@@ -46,7 +46,9 @@
 // (a chord error of 1.7e-3·l) and names the `segments` that would bring it back below.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -179,7 +181,9 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   const FlexibleData& data() const { return *p_.data; }
   int segments() const { return p_.segments; }
   /// Warns when a segment's elastic rotation |θ_b| exceeds kRotationLimit.
-  void check_solution(const double* y, std::vector<std::string>& warnings) const override;
+  void check_solution(const Eval<double>& x, std::vector<std::string>& warnings) const override;
+  /// One segment's products at a time: kScratchPerDof·N scalars, kScratchDoublesPerDof·N doubles.
+  ScratchSize scratch_size() const override;
   /// What a user does about a rotation too large for the linear beam: "" names `segments`
   /// (DynBeam); a component without that parameter (StiffBeam) says what to do instead.
   virtual std::string large_rotation_remedy(int needed) const;
@@ -202,8 +206,10 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   Params p_;
 
  private:
-  template <class S>
-  std::vector<S>& scratch() const;
+  /// Scratch per deformation dof, for one segment at a time: the residual's q, q̇, q̈, S_kl·q,
+  /// S_kl·q̇ and elastic residual (22 scalars); dense_jacobian's S_klᵀ·q, S_klᵀ·q̈, m_ff·q̇ and
+  /// K·q (20 doubles besides).
+  static constexpr std::size_t kScratchPerDof = 3 + 9 + 9 + 1, kScratchDoublesPerDof = 20;
   /// One segment's variables and equations.
   struct Segment {
     Vars<1> q, qd;  // first of N
@@ -239,25 +245,7 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   Eqs energy_;
   std::vector<int> dense_eqs_;  // per segment balance.f, balance.t; then energy
   RootVars root_;
-  // scratch for one segment's residual (sized in declare, so evaluation does not allocate); one
-  // set per scalar type: a FlexibleBody is evaluated by one thread at a time
-  mutable std::vector<double> scratch_d_;
-  mutable std::vector<Dual> scratch_dual_;
-  mutable std::vector<Dep> scratch_dep_;
 };
-
-template <>
-inline std::vector<double>& FlexibleBody::scratch<double>() const {
-  return scratch_d_;
-}
-template <>
-inline std::vector<Dual>& FlexibleBody::scratch<Dual>() const {
-  return scratch_dual_;
-}
-template <>
-inline std::vector<Dep>& FlexibleBody::scratch<Dep>() const {
-  return scratch_dep_;
-}
 
 template <class S>
 void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
@@ -304,10 +292,10 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
   const FlexibleInvariants& I = D.inv;
   const int n = I.n;
 
-  // scratch: q, qd, qdd, then S_kl·q (9), S_kl·qd (9), generalised forces
-  std::vector<S>& buf = scratch<S>();
-  for (S& v : buf) v = S(0.0);
-  S* q = buf.data();
+  // scratch (the Workspace's): q, qd, qdd, then S_kl·q (9), S_kl·qd (9), generalised forces
+  const std::size_t size = kScratchPerDof * static_cast<std::size_t>(n);
+  S* q = x.scratch(size);
+  std::fill(q, q + size, S(0.0));
   S* qd = q + n;
   S* qdd = qd + n;
   S* w = qdd + n;      // w[kl] = S_kl·q

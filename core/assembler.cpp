@@ -414,6 +414,7 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
     }
     dae.max_local_ = std::max(dae.max_local_, c->n_local());
     dae.max_eq_ = std::max(dae.max_eq_, c->n_equations());
+    dae.max_scratch_ = dae.max_scratch_.max(c->scratch_size());
     c->breakpoints(dae.breakpoints_);
     dae.slots_.push_back(std::move(slot));
   }
@@ -461,7 +462,8 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
       y[j] = Dep(dae.start_[slot.global[j]], TapeTangent{&tape, j});
       yp[j] = Dep(0.0, TapeTangent{&tape, n + j});
     }
-    Eval<Dep> x(y.data(), yp.data(), 0.0);
+    ComponentScratch<Dep> scratch(c);
+    Eval<Dep> x(y.data(), yp.data(), 0.0, scratch.get());
     Residual<Dep> res(r.data());
     c.residual(x, res);
     // A derivative the component did not declare differential is an error. Of several, name

@@ -7,7 +7,10 @@
 // preferred direction: the same residual serves whichever side of it the tree is rooted on.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cstddef>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -134,12 +137,49 @@ class Declaration {
   bool root_;
 };
 
-/// Read-only view of a component's local variables and their derivatives, at time t.
+/// How much scratch space one evaluation of a component needs, in elements: `scalars` of the
+/// evaluation's scalar type S (double, Dual or Dep) and `doubles` of double besides (for
+/// dense_jacobian's own products).
+struct ScratchSize {
+  std::size_t scalars = 0, doubles = 0;
+  /// Each count the larger of the two.
+  ScratchSize max(const ScratchSize& o) const {
+    return {std::max(scalars, o.scalars), std::max(doubles, o.doubles)};
+  }
+};
+
+/// The scratch space an evaluation may write: a Dae::Workspace's (or a ComponentScratch's), never
+/// the component's own, so that one component can be evaluated by several threads at once.
+template <class S>
+struct Scratch {
+  S* scalars = nullptr;
+  std::size_t n_scalars = 0;
+  double* doubles = nullptr;
+  std::size_t n_doubles = 0;
+};
+
+/// Read-only view of a component's local variables and their derivatives, at time t, with the
+/// scratch space the evaluation may write.
 template <class S>
 class Eval {
  public:
-  Eval(const S* y, const S* yp, double t) : y_(y), yp_(yp), t_(t) {}
+  Eval(const S* y, const S* yp, double t, Scratch<S> scratch = {})
+      : y_(y), yp_(yp), t_(t), scratch_(scratch) {}
   double time() const { return t_; }
+  /// The first n scalars of the scratch space (at most Component::scratch_size().scalars), of
+  /// unspecified values.
+  /// @throws std::logic_error when the caller gave less (a missing Workspace or ComponentScratch).
+  S* scratch(std::size_t n) const {
+    if (n > scratch_.n_scalars) throw std::logic_error("Eval: scratch space too small");
+    return scratch_.scalars;
+  }
+  /// The first n doubles of the scratch space besides the scalars (at most
+  /// Component::scratch_size().doubles), of unspecified values.
+  /// @throws std::logic_error when the caller gave less.
+  double* scratch_doubles(std::size_t n) const {
+    if (n > scratch_.n_doubles) throw std::logic_error("Eval: double scratch space too small");
+    return scratch_.doubles;
+  }
 
   S operator()(Var v) const { return y_[v.local]; }
   S der(Var v) const { return yp_[v.local]; }
@@ -171,6 +211,7 @@ class Eval {
   const S* y_;
   const S* yp_;
   double t_;
+  Scratch<S> scratch_;
 };
 
 /// Write-only view of a component's residuals.
@@ -217,10 +258,17 @@ class Component {
   /// Appends the times at which an input of this component jumps (see TimeFunction::breakpoints).
   virtual void breakpoints(std::vector<double>& /*out*/) const {}
   /// Appends a warning for each way in which a solution leaves the range where this component's
-  /// model is valid (a linear beam bent too far); `y` holds the component's local variables,
-  /// laid out as in residual(). Each warning starts with the component's name. Called by the
-  /// front end on solutions (output rows, a static equilibrium), never while solving.
-  virtual void check_solution(const double* /*y*/, std::vector<std::string>& /*warnings*/) const {}
+  /// model is valid (a linear beam bent too far); `x` holds the component's local variables (its
+  /// der() and time() are zero: a solution check reads y only) and the scratch space. Each
+  /// warning starts with the component's name. Called by the front end on solutions (output
+  /// rows, a static equilibrium), never while solving.
+  virtual void check_solution(const Eval<double>& /*x*/,
+                              std::vector<std::string>& /*warnings*/) const {}
+  /// The scratch space one evaluation (residual, dense_jacobian, check_solution) needs; the Eval
+  /// it is given carries at least this much. Evaluation state lives there, never in mutable
+  /// members, so that a const component (and a const Dae) can be evaluated by several threads.
+  /// Valid after prepare().
+  virtual ScratchSize scratch_size() const { return {}; }
 
   const std::vector<VarSpec>& variables() const { return vars_; }
   const std::vector<EqBlock>& equation_blocks() const { return eqs_; }
@@ -286,6 +334,20 @@ class ComponentBase : public Component {
 
  private:
   const Derived& self() const { return static_cast<const Derived&>(*this); }
+};
+
+/// Scratch space owned by the caller, for evaluating one component outside a Dae (the assembler's
+/// pattern stage, tests, probes): sized by the component's scratch_size() when it is made.
+template <class S>
+class ComponentScratch {
+ public:
+  explicit ComponentScratch(const Component& c)
+      : scalars_(c.scratch_size().scalars), doubles_(c.scratch_size().doubles) {}
+  Scratch<S> get() { return {scalars_.data(), scalars_.size(), doubles_.data(), doubles_.size()}; }
+
+ private:
+  std::vector<S> scalars_;
+  std::vector<double> doubles_;
 };
 
 /// Throws ParameterError "<component>.<param>: <what> (<value>)" unless ok.

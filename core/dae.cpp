@@ -18,8 +18,20 @@ Dae::Workspace Dae::make_workspace() const {
   ws.dr.resize(max_eq_);
   ws.dense_dy.resize(max_dense_);
   ws.dense_dyp.resize(max_dense_);
+  ws.scratch.resize(max_scratch_.scalars);
+  ws.scratch_dual.resize(max_scratch_.scalars);
+  ws.scratch_doubles.resize(max_scratch_.doubles);
   return ws;
 }
+
+namespace {
+
+template <class S>
+Scratch<S> scratch_of(std::vector<S>& scalars, std::vector<double>& doubles) {
+  return {scalars.data(), scalars.size(), doubles.data(), doubles.size()};
+}
+
+}  // namespace
 
 int Dae::try_find(const std::string& name) const {
   auto it = std::lower_bound(aliases_.begin(), aliases_.end(), name,
@@ -72,7 +84,7 @@ void Dae::residual(double t, const double* y, const double* yp, double* r, Works
       ws.y[j] = y[s.global[j]];
       ws.yp[j] = s.differential[j] ? yp[s.global[j]] : 0.0;
     }
-    Eval<double> x(ws.y.data(), ws.yp.data(), t);
+    Eval<double> x(ws.y.data(), ws.yp.data(), t, scratch_of(ws.scratch, ws.scratch_doubles));
     Residual<double> res(r + s.eq_offset);
     s.component->residual(x, res);
   }
@@ -90,9 +102,14 @@ void Dae::check_solution(const double* y, Workspace& ws,
                          std::vector<std::pair<const Component*, std::string>>& warnings) const {
   std::vector<std::string> found;
   for (const Slot& s : slots_) {
-    for (std::size_t j = 0; j < s.global.size(); ++j) ws.y[j] = y[s.global[j]];
+    for (std::size_t j = 0; j < s.global.size(); ++j) {
+      ws.y[j] = y[s.global[j]];
+      ws.yp[j] = 0.0;
+    }
     found.clear();
-    s.component->check_solution(ws.y.data(), found);
+    const Eval<double> x(ws.y.data(), ws.yp.data(), 0.0,
+                         scratch_of(ws.scratch, ws.scratch_doubles));
+    s.component->check_solution(x, found);
     for (std::string& w : found) warnings.emplace_back(s.component, std::move(w));
   }
 }
@@ -118,7 +135,7 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
         ws.dy[seed->second].t.d[seed->first - c0] = 1.0;
         if (s.differential[seed->second]) ws.dyp[seed->second].t.d[seed->first - c0] = cj;
       }
-      Eval<Dual> x(ws.dy.data(), ws.dyp.data(), t);
+      Eval<Dual> x(ws.dy.data(), ws.dyp.data(), t, scratch_of(ws.scratch_dual, ws.scratch_doubles));
       Residual<Dual> res(ws.dr.data());
       for (int i = 0; i < m; ++i) ws.dr[i] = Dual(0.0);
       s.component->residual(x, res);
@@ -137,7 +154,7 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
       const std::size_t size = static_cast<std::size_t>(s.n_dense) * n;
       std::fill(ws.dense_dy.begin(), ws.dense_dy.begin() + size, 0.0);
       std::fill(ws.dense_dyp.begin(), ws.dense_dyp.begin() + size, 0.0);
-      Eval<double> x(ws.y.data(), ws.yp.data(), t);
+      Eval<double> x(ws.y.data(), ws.yp.data(), t, scratch_of(ws.scratch, ws.scratch_doubles));
       s.component->dense_jacobian(x, ws.dense_dy.data(), ws.dense_dyp.data());
       for (const DenseEntry& e : s.dense_jac) {
         const std::size_t k = static_cast<std::size_t>(e.row) * n + e.local_var;

@@ -35,11 +35,16 @@ struct StructureReport {
 
 class Dae {
  public:
-  /// Scratch space for one evaluating thread; sized for the largest component.
+  /// Scratch space for one evaluating thread; sized for the largest component. It holds all the
+  /// state of an evaluation, the components' own scratch included (Component::scratch_size), so
+  /// several threads, each with its own Workspace, can evaluate one const Dae at once.
   struct Workspace {
     std::vector<double> y, yp, r;
     std::vector<Dual> dy, dyp, dr;
     std::vector<double> dense_dy, dense_dyp;  ///< Component::dense_jacobian's rows
+    std::vector<double> scratch;              ///< components' scalars, double evaluations
+    std::vector<Dual> scratch_dual;           ///< components' scalars, Dual evaluations
+    std::vector<double> scratch_doubles;      ///< components' doubles besides the scalars
   };
 
   int size() const { return n_; }
@@ -130,6 +135,7 @@ class Dae {
   std::vector<std::pair<std::string, int>> aliases_;  ///< sorted alias name -> variable
   int max_local_ = 0, max_eq_ = 0;
   std::size_t max_dense_ = 0;  ///< largest n_dense·n_local of a slot
+  ScratchSize max_scratch_;    ///< largest Component::scratch_size(), count by count
   StructureReport report_;
   std::vector<double> breakpoints_;
 };

@@ -23,29 +23,16 @@ void BareLinearOde::declare(Declaration& d) {
   }
   der_q_ = d.equations("der_q", n, EqKind::kInternal);
   motion_ = d.equations("motion", n, EqKind::kInternal);
-  scratch_d_.assign(4 * static_cast<std::size_t>(n), 0.0);
-  scratch_dual_.assign(4 * static_cast<std::size_t>(n), Dual(0.0));
-  scratch_dep_.assign(4 * static_cast<std::size_t>(n), Dep(0.0));
 }
 
-template <>
-std::vector<double>& BareLinearOde::scratch<double>() const {
-  return scratch_d_;
-}
-template <>
-std::vector<Dual>& BareLinearOde::scratch<Dual>() const {
-  return scratch_dual_;
-}
-template <>
-std::vector<Dep>& BareLinearOde::scratch<Dep>() const {
-  return scratch_dep_;
+ScratchSize BareLinearOde::scratch_size() const {
+  return {4 * static_cast<std::size_t>(p_.F.size()), 0};
 }
 
 template <class S>
 void BareLinearOde::equations(const Eval<S>& x, Residual<S>& r) const {
   const int n = static_cast<int>(p_.F.size());
-  std::vector<S>& buf = scratch<S>();
-  S* q = buf.data();
+  S* q = x.scratch(4 * static_cast<std::size_t>(n));  // the Workspace's
   S* qd = q + n;
   S* qdd = qd + n;
   S* res = qdd + n;

@@ -32,17 +32,14 @@ class BareLinearOde : public ComponentBase<BareLinearOde> {
 
   template <class S>
   void equations(const Eval<S>& x, Residual<S>& r) const;
+  /// q, q̇, q̈ and the residual of motion: 4·N scalars.
+  ScratchSize scratch_size() const override;
 
  private:
   void declare(Declaration& d) override;
-  template <class S>
-  std::vector<S>& scratch() const;
   Params p_;
   Var q_, qd_;
   Eqs der_q_, motion_;
-  mutable std::vector<double> scratch_d_;
-  mutable std::vector<Dual> scratch_dual_;
-  mutable std::vector<Dep> scratch_dep_;
 };
 
 /// The bare ODE of a scene the modal reference accepts with step loads only (no base motion):

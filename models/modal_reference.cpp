@@ -50,7 +50,7 @@ bool is_source(const Component& c) {
 class Probe {
  public:
   explicit Probe(const Component& c)
-      : c_(c), y_(c.n_local(), 0.0), yp_(c.n_local(), 0.0), r_(c.n_equations(), 0.0) {}
+      : c_(c), y_(c.n_local(), 0.0), yp_(c.n_local(), 0.0), r_(c.n_equations(), 0.0), scratch_(c) {}
   const Frame& frame(const std::string& name) const {
     for (const Frame* f : c_.frames())
       if (f->name() == name) return *f;
@@ -76,7 +76,7 @@ class Probe {
   }
   void eval(double t) {
     std::fill(r_.begin(), r_.end(), 0.0);
-    const Eval<double> x(y_.data(), yp_.data(), t);
+    const Eval<double> x(y_.data(), yp_.data(), t, scratch_.get());
     Residual<double> r(r_.data());
     c_.residual(x, r);
   }
@@ -99,6 +99,7 @@ class Probe {
  private:
   const Component& c_;
   std::vector<double> y_, yp_, r_;
+  ComponentScratch<double> scratch_;
 };
 
 /// A World's or Fixed's frame_b pose: its residual r_0 − r, T − T0 at r_0 = 0, T = 0.

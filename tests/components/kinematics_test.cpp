@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,7 @@ class Harness {
     c_.prepare(root, Vec3d(0, -9.81, 0));
     y_.assign(c_.n_local(), 0.0);
     yp_.assign(c_.n_local(), 0.0);
+    scratch_ = std::make_unique<ComponentScratch<double>>(c_);  // sized after prepare()
   }
   void set(const Frame& f, const Motion& m) {
     double* p = y_.data() + f.local();
@@ -129,7 +131,7 @@ class Harness {
  private:
   Eigen::VectorXd residual(const std::vector<int>& rows, double t) {
     std::vector<double> r(c_.n_equations());
-    Eval<double> x(y_.data(), yp_.data(), t);
+    Eval<double> x(y_.data(), yp_.data(), t, scratch_->get());
     Residual<double> res(r.data());
     c_.residual(x, res);
     Eigen::VectorXd out(rows.size());
@@ -138,6 +140,7 @@ class Harness {
   }
   Component& c_;
   std::vector<double> y_, yp_;
+  std::unique_ptr<ComponentScratch<double>> scratch_;
 };
 
 /// Checks the levels of the motion produced by `solve_at(t)` against differences of the level
