@@ -61,6 +61,7 @@ add_library(flexframe_core
   solver/fixed_step.cpp
   solver/genalpha.cpp
   solver/ida_solver.cpp
+  solver/klu.cpp
   solver/newton.cpp)
 target_include_directories(flexframe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flexframe_core PUBLIC Eigen3::Eigen)

@@ -14,6 +14,7 @@
 #include "core/errors.hpp"
 #include "core/text.hpp"
 #include "solver/fixed_step.hpp"
+#include "solver/klu.hpp"
 #include "solver/newton.hpp"
 #include "solver/sundials_handles.hpp"
 
@@ -28,7 +29,6 @@ struct Problem {
   const Dae* dae;
   Dae::Workspace ws;
   std::string error;  ///< exception text or IDA's last message
-  SUNLinearSolver ls = nullptr;
   const volatile std::sig_atomic_t* stop_request = nullptr;
   bool stopped = false;
   int nonfinite_equation = -1;  ///< the last equation whose residual was NaN or inf
@@ -97,11 +97,6 @@ int jacobian_cb(realtype t, realtype cj, N_Vector yy, N_Vector yp, N_Vector, SUN
   try {
     load_pattern(*p->dae, J);
     p->dae->jacobian(t, cj, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), SM_DATA_S(J), p->ws);
-    // Factor afresh (with pivoting) whenever the Jacobian is re-evaluated: KLU's default refactor
-    // keeps the pivots of its first factorisation, which go stale as cj moves the weight between
-    // the y and y' columns, and its rcond check does not always notice (a beam under a step load
-    // then fails to converge at h = 1e-25).
-    SUNLinSol_KLUReInit(p->ls, J, p->dae->nnz(), SUNKLU_REINIT_PARTIAL);
     return 0;
   } catch (const std::exception& e) {
     p->error = e.what();
@@ -267,8 +262,15 @@ SolverStats simulate_ida(const Dae& dae, const SolverOptions& o, const OutputFn&
   LinearSolver ls(SUNLinSol_KLU(y.get(), J.get(), ctx.get()));
   Ida mem(IDACreate(ctx.get()));
   void* ida = mem.get();
-  problem.ls = ls.get();
   if (!ida || !J || !ls) throw SolverError("could not create the IDA solver");
+  // KLU factors afresh (klu_factor, with pivoting) at every setup, that is at every Jacobian
+  // evaluation, on one symbolic analysis for the run (solver/klu.hpp): its default refactor
+  // keeps the pivots of its first factorisation, which go stale as cj moves the weight between
+  // the y and y' columns, and its rcond check does not always notice (a beam under a step load
+  // then fails to converge at h = 1e-25). The analysis depends on the pattern alone, so
+  // SUNLinSol_KLUReInit's fresh one at every Jacobian (the earlier way to factor afresh) gave
+  // the same ordering, and the same factors, at the cost of a klu_analyze each time.
+  factor_afresh_at_every_setup(ls.get());
   int flag = IDAInit(ida, residual_cb, o.t_start, y.get(), yp.get());
   flag |= IDASetUserData(ida, &problem);
   flag |= IDASetErrHandlerFn(ida, error_cb, &problem);

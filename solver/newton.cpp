@@ -11,6 +11,7 @@
 #include "core/errors.hpp"
 #include "core/text.hpp"
 #include "solver/ida_solver.hpp"
+#include "solver/klu.hpp"
 #include "solver/sundials_handles.hpp"
 
 namespace flexframe {
@@ -82,11 +83,14 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
     if (out.iterations == max_iterations) break;
     load_pattern(m.dae, m.J.get());
     g.jacobian(u, SM_DATA_S(m.J.get()));
-    // KLU refactors with the pivots of its first factorisation; when the matrix has changed in
-    // kind (cj → 0 at the end of a continuation) they may not do: factor afresh before giving up
+    // KLU refactors with the pivots of its first factorisation (SUNDIALS' setup, with its rcond
+    // check); when the matrix has changed in kind (cj → 0 at the end of a continuation) they may
+    // not do: factor afresh, with pivoting, before giving up. A fresh factorisation (the first
+    // one too) keeps the symbolic analysis, which depends on the pattern only (solver/klu.hpp).
     m.factored = false;
-    if (SUNLinSolSetup(m.ls.get(), m.J.get()) != 0 &&
-        (SUNLinSolInitialize(m.ls.get()) != 0 || SUNLinSolSetup(m.ls.get(), m.J.get()) != 0)) {
+    if ((SUNLinSol_KLUGetNumeric(m.ls.get()) == nullptr ||
+         SUNLinSolSetup(m.ls.get(), m.J.get()) != 0) &&
+        klu_factor_afresh(m.ls.get(), m.J.get()) != 0) {
       const auto singular = SUNLinSol_KLUGetCommon(m.ls.get())->singular_col;
       out.singular_column = (singular >= 0 && singular < n) ? static_cast<int>(singular) : -1;
       out.failure =
