@@ -1,5 +1,5 @@
 // app/main.cpp — the `flexframe` command line: list, params, run, structure, static, reference,
-// thesis.
+// bench (app/bench.hpp), thesis.
 //
 // Exit codes (docs/errors.md): 0 done; 1 an internal error; 2 bad input (options, parameters,
 // model); 3 the solver failed; 4 a result could not be written; 5 out of memory; 128 + signal
@@ -20,18 +20,20 @@
 #include <optional>
 #include <set>
 
+#include "app/bench.hpp"
+#include "app/cli_common.hpp"
 #include "app/plot.hpp"
 #include "core/assembler.hpp"
 #include "core/csv_writer.hpp"
 #include "core/errors.hpp"
 #include "core/text.hpp"
-#include "models/bare_ode.hpp"
 #include "models/modal_reference.hpp"
 #include "models/registry.hpp"
 #include "models/thesis_report.hpp"
 #include "solver/ida_solver.hpp"
 
 namespace ff = flexframe;
+using namespace flexframe::cli;
 
 namespace {
 
@@ -63,9 +65,6 @@ extern "C" void on_signal(int sig) {
   std::signal(sig, SIG_DFL);  // a second signal ends the process at once
 }
 
-/// What the program is doing, for the out-of-memory message.
-std::string g_stage = "starting";
-
 /// A memory limit in words: "1.5 GiB".
 std::string gib(double bytes) {
   std::ostringstream s;
@@ -83,64 +82,6 @@ std::string memory_limits() {
   }
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
   return s + gib(static_cast<double>(pages) * static_cast<double>(page)) + " physical memory";
-}
-
-/// A number option given on the command line, checked against its rule in one line:
-/// "--t-end must be a positive finite number of seconds, got nan".
-double number_option(const std::string& flag, const std::string& text, const std::string& rule,
-                     bool (*ok)(double)) {
-  double v = 0.0;
-  std::string why;
-  if (!ff::parse_number(text, v, why))
-    throw ff::ParameterError(flag + " must be " + rule + ", got '" + text + "' (" + why + ")");
-  if (!ok(v)) throw ff::ParameterError(flag + " must be " + rule + ", got " + text);
-  return v;
-}
-
-bool positive_finite(double v) {
-  return v > 0.0 && std::isfinite(v);
-}
-bool finite(double v) {
-  return std::isfinite(v);
-}
-bool whole_count(double v) {
-  return v >= 1.0 && v <= 1e15 && v == std::floor(v);
-}
-
-/// "NAME=VALUE" -> {NAME, VALUE}.
-std::vector<std::pair<std::string, double>> parse_sets(const std::vector<std::string>& sets) {
-  std::vector<std::pair<std::string, double>> out;
-  for (const std::string& s : sets) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw ff::ParameterError("--set '" + s + "': expected NAME=VALUE");
-    const std::string value = s.substr(eq + 1);
-    double v = 0.0;
-    std::string why;
-    if (!ff::parse_number(value, v, why))
-      throw ff::ParameterError("--set " + s.substr(0, eq) + ": VALUE '" + value + "' " + why);
-    out.emplace_back(s.substr(0, eq), v);
-  }
-  return out;
-}
-
-struct Built {
-  const ff::ModelSpec* spec;
-  std::unique_ptr<ff::Model> model;
-  ff::Dae dae;
-};
-
-Built build(const std::string& name, const std::vector<std::string>& sets) {
-  const ff::ModelSpec& spec = ff::find_model(name);
-  std::string given;
-  for (const std::string& s : sets) given += " " + s;
-  const std::string what = spec.name + (given.empty() ? "" : " (" + given.substr(1) + ")");
-  g_stage = "building " + what;
-  auto model = ff::build_model(spec, ff::resolve_params(spec, parse_sets(sets)));
-  g_stage = "assembling " + what;
-  ff::Dae dae = ff::assemble(*model, spec.name);
-  g_stage = "solving " + what + ", " + std::to_string(dae.size()) + " unknowns";
-  return {&spec, std::move(model), std::move(dae)};
 }
 
 int list_models() {
@@ -257,50 +198,6 @@ class ValidityWarnings {
   std::vector<std::pair<const ff::Component*, std::string>> found_;
   std::set<const ff::Component*> warned_;
 };
-
-/// The options of `run`, as given (empty when not given): checked once, in run().
-struct RunArgs {
-  std::string model, out;
-  std::vector<std::string> sets, vars;
-  std::string t_end, dt_out, rtol, atol, max_step, max_steps, max_rows;
-  std::string method, dt, rho_inf;
-};
-
-/// The defaults of `spec` with the options given on the command line.
-ff::SolverOptions solver_options(const ff::ModelSpec& spec, const RunArgs& a) {
-  ff::SolverOptions o = spec.defaults;
-  const std::string seconds = "a positive finite number of seconds";
-  if (!a.t_end.empty()) o.t_end = number_option("--t-end", a.t_end, seconds, positive_finite);
-  if (!a.dt_out.empty()) o.dt_out = number_option("--dt-out", a.dt_out, seconds, positive_finite);
-  if (!a.rtol.empty())
-    o.rtol = number_option("--rtol", a.rtol, "a positive finite number", positive_finite);
-  if (!a.atol.empty())
-    o.atol = number_option("--atol", a.atol, "a positive finite number", positive_finite);
-  if (!a.max_step.empty())
-    o.max_step = number_option("--max-step", a.max_step, seconds, positive_finite);
-  const std::string count = "a whole number from 1 to 1e15";
-  if (!a.max_steps.empty())
-    o.max_steps = static_cast<long>(number_option("--max-steps", a.max_steps, count, whole_count));
-  if (!a.max_rows.empty())
-    o.max_outputs = static_cast<long>(number_option("--max-rows", a.max_rows, count, whole_count));
-  if (!a.method.empty()) {
-    if (a.method == "ida") {
-      o.method = ff::Method::ida;
-    } else if (a.method == "genalpha") {
-      o.method = ff::Method::genalpha;
-    } else if (a.method == "rk4") {
-      o.method = ff::Method::rk4;
-    } else {
-      throw ff::ParameterError("--method must be ida, genalpha or rk4, got '" + a.method + "'");
-    }
-  }
-  if (!a.dt.empty()) o.dt = number_option("--dt", a.dt, seconds, positive_finite);
-  if (!a.rho_inf.empty())
-    o.rho_inf = number_option("--rho-inf", a.rho_inf, "a number from 0 to 1", finite);
-  // the ranges (rtol in [1e-14, 0.1]) and the rules that join options (the output rows)
-  ff::check_solver_options(o);
-  return o;
-}
 
 int run(const RunArgs& a) {
   Built b = build(a.model, a.sets);
@@ -428,82 +325,6 @@ int reference(const ReferenceArgs& a) {
   return kDone;
 }
 
-/// The options of `bench overhead`, as given.
-struct OverheadArgs {
-  RunArgs run;
-  int repeat = 3;
-};
-
-/// The median of a few timings (they are noisy on a shared machine).
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
-/// The model against the bare linear ODE of its own beam (models/bare_ode.hpp): the same solver
-/// options and output grid, run in turn `repeat` times in this process; prints the CPU times,
-/// their ratio and how far the two q histories are apart.
-int bench_overhead(const OverheadArgs& a) {
-  if (a.repeat < 1 || a.repeat > 100)
-    throw ff::ParameterError("--repeat must be a whole number from 1 to 100, got " +
-                             std::to_string(a.repeat));
-  Built b = build(a.run.model, a.run.sets);
-  const ff::SolverOptions o = solver_options(*b.spec, a.run);
-  const std::unique_ptr<ff::Model> bare_model = ff::bare_linear_ode(*b.model, b.dae);
-  const ff::Dae bare = ff::assemble(*bare_model, b.spec->name + " (bare ODE)");
-  // the columns both have: the beam's q[i]
-  std::vector<std::pair<int, int>> q;  // (model variable, bare variable)
-  for (const std::string& name : bare.variable_names())
-    if (name.find(".q[") != std::string::npos) q.emplace_back(b.dae.find(name), bare.find(name));
-  struct Timed {
-    ff::SolverStats stats;
-    std::vector<double> cpu;
-    std::vector<std::vector<double>> q;  // per output, of the first run
-  };
-  auto time_runs = [&](const ff::Dae& dae, bool is_model) {
-    Timed r;
-    for (int k = 0; k < a.repeat; ++k) {
-      const std::clock_t start = std::clock();
-      r.stats = ff::simulate(dae, o, [&](double, const double* y, const double*) {
-        if (k > 0) return;
-        std::vector<double> row;
-        for (const auto& [model_var, bare_var] : q)
-          row.push_back(y[is_model ? model_var : bare_var]);
-        r.q.push_back(std::move(row));
-      });
-      r.cpu.push_back(static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC);
-    }
-    return r;
-  };
-  std::cout << b.spec->name << ": " << b.dae.size() << " unknowns against the bare ODE's "
-            << bare.size() << "; t = " << o.t_start << " .. " << o.t_end << " s, dt_out "
-            << o.dt_out << " s, " << ff::method_name(o.method) << ", rtol " << o.rtol << ", atol "
-            << o.atol << "; median of " << a.repeat << " runs each\n";
-  const Timed model = time_runs(b.dae, true);
-  const Timed plain = time_runs(bare, false);
-  double gap = 0.0, size = 0.0;
-  for (std::size_t k = 0; k < model.q.size() && k < plain.q.size(); ++k)
-    for (std::size_t i = 0; i < q.size(); ++i) {
-      gap = std::max(gap, std::abs(model.q[k][i] - plain.q[k][i]));
-      size = std::max(size, std::abs(model.q[k][i]));
-    }
-  auto line = [&](const char* what, const Timed& r) {
-    std::cout << std::left << std::setw(9) << what << std::right << " cpu " << std::setprecision(4)
-              << median(r.cpu) << " s, steps " << r.stats.steps << ", residuals "
-              << r.stats.residual_evals << ", Jacobians " << r.stats.jacobian_evals << ", "
-              << std::setprecision(3) << 1e6 * median(r.cpu) / std::max(1L, r.stats.steps)
-              << " us per step\n";
-  };
-  line("model", model);
-  line("bare ODE", plain);
-  std::cout << "overhead: " << std::setprecision(3) << median(model.cpu) / median(plain.cpu)
-            << "x the bare ODE's CPU time\n";
-  std::cout << "q histories apart by " << std::setprecision(3) << (size > 0 ? gap / size : gap)
-            << " of max|q| (the model is linear with the thesis's torque port)\n";
-  return kDone;
-}
-
 /// Figures like the thesis's 10–19, from the CSV files of `flexframe thesis`.
 void plot_thesis(const std::string& dir) {
   const std::vector<ff::PlotSeries> u = {
@@ -610,7 +431,8 @@ int main(int argc, char** argv) {
 
   ReferenceArgs rfa;
   OverheadArgs oa;
-  auto* bench_cmd = app.add_subcommand("bench", "measurements: overhead");
+  StudyArgs wpa, sca;
+  auto* bench_cmd = app.add_subcommand("bench", "measurements: overhead, wp, scaling");
   bench_cmd->require_subcommand(1);
   auto* overhead_cmd = bench_cmd->add_subcommand(
       "overhead", "CPU time of a clamped-beam model against the bare linear ODE of its own beam");
@@ -621,6 +443,31 @@ int main(int argc, char** argv) {
   overhead_cmd->add_option("--rtol", oa.run.rtol, "relative tolerance");
   overhead_cmd->add_option("--atol", oa.run.atol, "absolute tolerance");
   overhead_cmd->add_option("--repeat", oa.repeat, "runs of each, for the median (3)");
+  auto* wp_cmd = bench_cmd->add_subcommand(
+      "wp",
+      "work-precision: IDA over rtol, genalpha and rk4 over dt against the exact modal "
+      "reference; DIR/wp.csv and DIR/wp.svg");
+  wp_cmd->add_option("MODEL", wpa.run.model, "a clamped-beam scene (see `flexframe reference`)")
+      ->required();
+  wp_cmd->add_option("--out", wpa.out_dir, "folder for wp.csv and wp.svg")->required();
+  wp_cmd->add_option("--set", wpa.run.sets, "parameter NAME=VALUE");
+  wp_cmd->add_option("--t-end", wpa.run.t_end, "end time [s] (the model's; --quick: 0.02)");
+  wp_cmd->add_option("--dt-out", wpa.run.dt_out, "output interval [s] (the model's)");
+  wp_cmd->add_option("--repeat", wpa.repeat,
+                     "runs of each, for the median wall time (3; 1 when a run takes over 5 s)");
+  wp_cmd->add_option("--budget", wpa.budget, "wall seconds allowed per run (60)");
+  wp_cmd->add_flag("--quick", wpa.quick, "a short run and few points (for tests)");
+  auto* scaling_cmd = bench_cmd->add_subcommand(
+      "scaling",
+      "CPU time per simulated second against nelm (ForceXZTorqueXZ) and the number of beams "
+      "(BeamChain); DIR/scaling.csv and DIR/scaling.svg, fitted log-log slopes");
+  scaling_cmd->add_option("--out", sca.out_dir, "folder for scaling.csv and scaling.svg")
+      ->required();
+  scaling_cmd->add_option("--t-end", sca.run.t_end,
+                          "simulated span of every run [s] (0.1; --quick: 0.005)");
+  scaling_cmd->add_option("--repeat", sca.repeat, "runs of each, for the median (3)");
+  scaling_cmd->add_option("--budget", sca.budget, "wall seconds allowed per run (60)");
+  scaling_cmd->add_flag("--quick", sca.quick, "two small sizes per family (for tests)");
 
   auto* reference_cmd = app.add_subcommand(
       "reference", "exact modal solution of a linear clamped-beam scene (steps, sine base motion)");
@@ -665,6 +512,8 @@ int main(int argc, char** argv) {
     if (static_cmd->parsed()) return solve_static(sa);
     if (reference_cmd->parsed()) return reference(rfa);
     if (overhead_cmd->parsed()) return bench_overhead(oa);
+    if (wp_cmd->parsed()) return bench_wp(wpa);
+    if (scaling_cmd->parsed()) return bench_scaling(sca);
     if (thesis_cmd->parsed()) {
       std::cout << ff::run_thesis(thesis_out).to_text();
       std::cout << "CSV files in " << thesis_out << "/\n";

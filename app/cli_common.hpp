@@ -1,0 +1,54 @@
+// app/cli_common.hpp — what the subcommands of `flexframe` share: number options checked in one
+// line, a model built from `--set NAME=VALUE`, and solver options from the flags of `run`.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/dae.hpp"
+#include "core/model.hpp"
+#include "models/registry.hpp"
+#include "solver/ida_solver.hpp"
+
+namespace flexframe::cli {
+
+/// What the program is doing, for the out-of-memory message.
+extern std::string g_stage;
+
+/// A number option given on the command line, checked against its rule in one line:
+/// "--t-end must be a positive finite number of seconds, got nan".
+/// @throws ParameterError.
+double number_option(const std::string& flag, const std::string& text, const std::string& rule,
+                     bool (*ok)(double));
+bool positive_finite(double v);
+bool finite(double v);
+bool whole_count(double v);
+
+/// "NAME=VALUE" -> {NAME, VALUE}. @throws ParameterError.
+std::vector<std::pair<std::string, double>> parse_sets(const std::vector<std::string>& sets);
+
+/// A registered model, built with its parameters and assembled.
+struct Built {
+  const ModelSpec* spec;
+  std::unique_ptr<Model> model;
+  Dae dae;
+};
+
+/// @throws ParameterError or ModelError naming the model and what is wrong.
+Built build(const std::string& name, const std::vector<std::string>& sets);
+
+/// The options of `run`, as given (empty when not given): checked once, in solver_options().
+struct RunArgs {
+  std::string model, out;
+  std::vector<std::string> sets, vars;
+  std::string t_end, dt_out, rtol, atol, max_step, max_steps, max_rows;
+  std::string method, dt, rho_inf;
+};
+
+/// The defaults of `spec` with the options given on the command line.
+/// @throws ParameterError naming the option, the rule and the value.
+SolverOptions solver_options(const ModelSpec& spec, const RunArgs& a);
+
+}  // namespace flexframe::cli
