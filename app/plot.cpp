@@ -125,9 +125,30 @@ std::string plot_loglog(const LogLogChart& chart) {
     }
   }
   if (!chart.marks.empty()) {
-    script << "$marks << EOD\n";
+    // marks within 0.15 decade of a group's first share one label, so that labels do not
+    // overprint: "rk4 dt 4e-05, 3e-05" (the leading words the group's first label has are dropped)
+    std::vector<EdgeMark> marks;
     for (const EdgeMark& m : chart.marks)
-      if (loggable(m.x)) script << m.x << " " << top << " \"" << m.label << "\"\n";
+      if (loggable(m.x)) marks.push_back(m);
+    std::sort(marks.begin(), marks.end(),
+              [](const EdgeMark& a, const EdgeMark& b) { return a.x < b.x; });
+    script << "$marks << EOD\n";
+    for (std::size_t i = 0; i < marks.size();) {
+      std::string label = marks[i].label;
+      std::size_t j = i + 1;
+      for (; j < marks.size() && marks[j].x < marks[i].x * std::pow(10.0, 0.15); ++j) {
+        const std::string& more = marks[j].label;
+        std::size_t common = 0;  // the end of the shared leading words
+        for (std::size_t c = 0; c < more.size() && c < marks[i].label.size(); ++c) {
+          if (more[c] != marks[i].label[c]) break;
+          if (more[c] == ' ') common = c + 1;
+        }
+        label += ", " + more.substr(common);
+      }
+      script << marks[i].x << " " << top << " \"" << label << "\"\n";
+      for (std::size_t k = i + 1; k < j; ++k) script << marks[k].x << " " << top << " \"\"\n";
+      i = j;
+    }
     script << "EOD\n";
     plots.push_back("$marks using 1:2 with points pt 2 ps 1.6 lw 2 lc rgb 'red' title " +
                     quote(chart.marks_title) + " noenhanced");
