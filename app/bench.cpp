@@ -192,6 +192,15 @@ struct WpPoint {
   double error = NAN;  ///< max over the history of |u_tip − u_ref| / max |u_ref|
 };
 
+/// Draws the chart, or says on stderr why there is none (the CSV stands either way).
+void write_chart(const LogLogChart& chart, const std::string& svg_path) {
+  const std::string err = plot_loglog(chart);
+  if (err.empty())
+    std::cout << "wrote " << svg_path << "\n";
+  else
+    std::cerr << "warning: no chart: " << err << "\n";
+}
+
 }  // namespace
 
 int bench_overhead(const OverheadArgs& a) {
@@ -417,11 +426,7 @@ int bench_wp(const StudyArgs& a) {
     }
     chart.series.push_back(s);
   }
-  const std::string err = plot_loglog(chart);
-  if (err.empty())
-    std::cout << "wrote " << svg_path << "\n";
-  else
-    std::cerr << "warning: no chart: " << err << "\n";
+  write_chart(chart, svg_path);
   return 0;
 }
 
@@ -566,11 +571,7 @@ int bench_scaling(const StudyArgs& a) {
       chart.series.push_back(fit);
     }
   }
-  const std::string err = plot_loglog(chart);
-  if (err.empty())
-    std::cout << "wrote " << svg_path << "\n";
-  else
-    std::cerr << "warning: no chart: " << err << "\n";
+  write_chart(chart, svg_path);
   return 0;
 }
 

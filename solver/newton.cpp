@@ -50,6 +50,19 @@ struct KluNewton::Impl {
   Matrix J;
   LinearSolver ls;
   std::vector<double> r, trial, r_trial, row_scale;
+  /// Backward error's row sizes: each residual against the size of the terms it is made of,
+  /// estimated as Σ_j |∂G_i/∂u_j|·(|u_j| + 1) from J's values, plus the held variables' terms.
+  /// At ~1e-13 the residual is rounding noise, whatever its unit.
+  void size_rows(const NewtonSystem& g, const std::vector<double>& u) {
+    const int n = dae.size();
+    std::fill(row_scale.begin(), row_scale.end(), 0.0);
+    const double* values = SM_DATA_S(J.get());
+    for (int c = 0; c < n; ++c)
+      for (int p = dae.column_start()[c]; p < dae.column_start()[c + 1]; ++p)
+        row_scale[dae.row_index()[p]] += std::abs(values[p]) * (std::abs(u[c]) + 1.0);
+    if (g.fixed_terms)
+      for (int i = 0; i < n; ++i) row_scale[i] += (*g.fixed_terms)[i];
+  }
   explicit Impl(const Dae& d) : dae(d) {
     const int n = dae.size();
     x.reset(N_VNew_Serial(n, ctx.get()));
@@ -98,15 +111,7 @@ NewtonOutcome KluNewton::solve(const NewtonSystem& g, std::vector<double>& u, do
       return out;
     }
     m.factored = true;
-    // Backward error: each residual against the size of the terms it is made of, estimated as
-    // Σ_j |∂G_i/∂u_j|·(|u_j| + 1). At ~1e-13 the residual is rounding noise, whatever its unit.
-    std::fill(m.row_scale.begin(), m.row_scale.end(), 0.0);
-    const double* values = SM_DATA_S(m.J.get());
-    for (int c = 0; c < n; ++c)
-      for (int p = m.dae.column_start()[c]; p < m.dae.column_start()[c + 1]; ++p)
-        m.row_scale[m.dae.row_index()[p]] += std::abs(values[p]) * (std::abs(u[c]) + 1.0);
-    if (g.fixed_terms)
-      for (int i = 0; i < n; ++i) m.row_scale[i] += (*g.fixed_terms)[i];
+    m.size_rows(g, u);
     double backward = 0.0;
     for (int i = 0; i < n; ++i)
       backward = std::max(backward, std::abs(m.r[i]) / std::max(m.row_scale[i], 1e-300));
@@ -178,13 +183,7 @@ SimplifiedOutcome KluNewton::solve_simplified(const NewtonSystem& g, std::vector
   // The row sizes from the factorised Jacobian's values and today's u: those of the last full
   // solve are stale, and an acceleration row whose terms have grown since (a tip transient)
   // would show its rounding as a backward error far above the target.
-  std::fill(m.row_scale.begin(), m.row_scale.end(), 0.0);
-  const double* values = SM_DATA_S(m.J.get());
-  for (int c = 0; c < n; ++c)
-    for (int p = m.dae.column_start()[c]; p < m.dae.column_start()[c + 1]; ++p)
-      m.row_scale[m.dae.row_index()[p]] += std::abs(values[p]) * (std::abs(u[c]) + 1.0);
-  if (g.fixed_terms)
-    for (int i = 0; i < n; ++i) m.row_scale[i] += (*g.fixed_terms)[i];
+  m.size_rows(g, u);
   auto backward = [&]() {
     double worst = 0.0;
     for (int i = 0; i < n; ++i) {
