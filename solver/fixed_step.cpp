@@ -30,6 +30,9 @@ SolverStats simulate_fixed_step(const Dae& dae, const SolverOptions& o, const Ou
   bool restart_pending = false;
 
   AlgebraicSolve projector(dae);
+  // the same target as IDA's outputs (simulate_ida): well below the error asked for, and above
+  // the rounding floor of a large beam, which the default 1e-13 is not
+  projector.set_tolerance(std::max(1e-13, 1e-3 * o.rtol));
   std::vector<double> y_ahead(n), yp_ahead(n);
   // Outputs as IDA's: the algebraic y and the differential y' solve F = 0 at the step's
   // differential y; the algebraic y' by a forward difference over δ, as the initial values'.
@@ -106,9 +109,9 @@ SolverStats simulate_fixed_step(const Dae& dae, const SolverOptions& o, const Ou
     if (t_out >= o.t_end) break;
   }
   stats.steps = steps;
-  stats.residual_evals += projector.residual_evals();
-  stats.jacobian_evals += projector.jacobian_evals();
-  stats.linear_setups += projector.jacobian_evals();
+  // the outputs' work apart from the method's own, as IDA's (simulate_ida)
+  stats.output_residual_evals = projector.residual_evals();
+  stats.output_jacobian_evals = projector.jacobian_evals();
   return stats;
 }
 

@@ -34,14 +34,19 @@
 namespace flexframe::detail {
 namespace {
 
-/// Newton's target backward error per stage: far below the truncation error of any step worth
-/// taking, and above the rounding floor of a beam's elastic rows (E·I next to unit rows).
-constexpr double kStageTolerance = 1e-12;
+/// Newton's target backward error per stage: 1e-3·rtol, as IDA's output projection (a relative
+/// state error a thousand times below the one asked for), and at least 1e-12, above the rounding
+/// floor of a beam's elastic rows (E·I next to unit rows). The fixed 1e-12 of before cost the
+/// undamped thesis beam 5.5 residuals per step at rtol 1e-7, 1e-10 costs 4.9 (same history).
+double stage_tolerance(double rtol) {
+  return std::max(1e-12, 1e-3 * rtol);
+}
 
 class GenAlpha final : public FixedStepMethod {
  public:
-  GenAlpha(const Dae& dae, double rho_inf)
+  GenAlpha(const Dae& dae, double rho_inf, double rtol)
       : dae_(dae),
+        tol_(stage_tolerance(rtol)),
         newton_(dae),
         ws_(dae.make_workspace()),
         alpha_m_(0.5 * (3.0 - rho_inf) / (1.0 + rho_inf)),
@@ -87,10 +92,10 @@ class GenAlpha final : public FixedStepMethod {
     // the factorisation of an earlier step serves while cj is the same; the last step of an output
     // interval differs from dt by rounding only (the simplified iteration checks convergence)
     bool ok = std::abs(cj - cj_factored_) <= 1e-6 * cj &&
-              newton_.solve_simplified(g, ys_, kStageTolerance, kStageTolerance, 8).converged;
+              newton_.solve_simplified(g, ys_, tol_, tol_, 8).converged;
     if (!ok) {
       ys_ = guess_;
-      const NewtonOutcome out = newton_.solve(g, ys_, kStageTolerance, 30);
+      const NewtonOutcome out = newton_.solve(g, ys_, tol_, 30);
       cj_factored_ = cj;
       if (!out.converged) {
         ++stats.nonlinear_failures;
@@ -129,6 +134,7 @@ class GenAlpha final : public FixedStepMethod {
 
  private:
   const Dae& dae_;
+  const double tol_;  ///< stage backward error aimed at
   KluNewton newton_;
   Dae::Workspace ws_;
   const double alpha_m_, alpha_f_, gamma_;
@@ -139,7 +145,7 @@ class GenAlpha final : public FixedStepMethod {
 }  // namespace
 
 std::unique_ptr<FixedStepMethod> make_genalpha(const Dae& dae, const SolverOptions& o) {
-  return std::make_unique<GenAlpha>(dae, o.rho_inf);
+  return std::make_unique<GenAlpha>(dae, o.rho_inf, o.rtol);
 }
 
 }  // namespace flexframe::detail
