@@ -207,7 +207,7 @@ int bench_overhead(const OverheadArgs& a) {
   if (a.repeat < 1 || a.repeat > 100)
     throw ParameterError("--repeat must be a whole number from 1 to 100, got " +
                          std::to_string(a.repeat));
-  Built b = build(a.run.model, a.run.sets);
+  Built b = build(a.run.model, a.run.sets, !a.run.no_reduce);
   const SolverOptions o = solver_options(*b.spec, a.run);
   const std::unique_ptr<Model> bare_model = bare_linear_ode(*b.model, b.dae);
   const Dae bare = assemble(*bare_model, b.spec->name + " (bare ODE)");
@@ -235,7 +235,8 @@ int bench_overhead(const OverheadArgs& a) {
     }
     return r;
   };
-  std::cout << b.spec->name << ": " << b.dae.size() << " unknowns against the bare ODE's "
+  std::cout << b.spec->name << ": " << b.dae.size() << " unknowns for the solver"
+            << (a.run.no_reduce ? " (reduction off)" : "") << " against the bare ODE's "
             << bare.size() << "; t = " << o.t_start << " .. " << o.t_end << " s, dt_out "
             << o.dt_out << " s, " << method_name(o.method) << ", rtol " << o.rtol << ", atol "
             << o.atol << "; median of " << a.repeat << " runs each\n";

@@ -46,7 +46,7 @@ std::vector<std::pair<std::string, double>> parse_sets(const std::vector<std::st
   return out;
 }
 
-Built build(const std::string& name, const std::vector<std::string>& sets) {
+Built build(const std::string& name, const std::vector<std::string>& sets, bool reduce) {
   const ModelSpec& spec = find_model(name);
   std::string given;
   for (const std::string& s : sets) given += " " + s;
@@ -54,7 +54,9 @@ Built build(const std::string& name, const std::vector<std::string>& sets) {
   g_stage = "building " + what;
   auto model = build_model(spec, resolve_params(spec, parse_sets(sets)));
   g_stage = "assembling " + what;
-  Dae dae = assemble(*model, spec.name);
+  AssembleOptions options;
+  options.reduce = reduce;
+  Dae dae = assemble(*model, spec.name, options);
   g_stage = "solving " + what + ", " + std::to_string(dae.size()) + " unknowns";
   return {&spec, std::move(model), std::move(dae)};
 }

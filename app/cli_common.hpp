@@ -36,8 +36,9 @@ struct Built {
   Dae dae;
 };
 
+/// With reduce false, the solvers get the full system (`--no-reduce`: AssembleOptions::reduce).
 /// @throws ParameterError or ModelError naming the model and what is wrong.
-Built build(const std::string& name, const std::vector<std::string>& sets);
+Built build(const std::string& name, const std::vector<std::string>& sets, bool reduce = true);
 
 /// The options of `run`, as given (empty when not given): checked once, in solver_options().
 struct RunArgs {
@@ -45,6 +46,7 @@ struct RunArgs {
   std::vector<std::string> sets, vars;
   std::string t_end, dt_out, rtol, atol, max_step, max_steps, max_rows;
   std::string method, dt, rho_inf;
+  bool no_reduce = false;  ///< `--no-reduce`: integrate every unknown (for comparisons)
 };
 
 /// The defaults of `spec` with the options given on the command line.

@@ -200,7 +200,7 @@ class ValidityWarnings {
 };
 
 int run(const RunArgs& a) {
-  Built b = build(a.model, a.sets);
+  Built b = build(a.model, a.sets, !a.no_reduce);
   const ff::SolverOptions defaults = solver_options(*b.spec, a);
   const std::string path = a.out.empty() ? b.spec->name + ".csv" : a.out;
   auto [names, columns] = select_outputs(b.dae, a.vars);
@@ -210,9 +210,9 @@ int run(const RunArgs& a) {
   std::signal(SIGTERM, on_signal);
   ff::CsvWriter csv(path, names, columns);
   ValidityWarnings warnings(b.dae);
-  std::cout << b.spec->name << ": " << b.dae.size() << " unknowns, "
-            << b.dae.structure().states.size() << " states, t = " << o.t_start << " .. " << o.t_end
-            << " s, ";
+  std::cout << b.spec->name << ": " << b.dae.full_size() << " unknowns (" << b.dae.size()
+            << " for the solver), " << b.dae.structure().states.size()
+            << " states, t = " << o.t_start << " .. " << o.t_end << " s, ";
   if (o.method == ff::Method::ida) {
     std::cout << "rtol " << o.rtol << ", atol " << o.atol << std::endl;
   } else {
@@ -245,8 +245,8 @@ int run(const RunArgs& a) {
   return kDone;
 }
 
-int structure(const std::string& name, const std::vector<std::string>& sets) {
-  Built b = build(name, sets);
+int structure(const std::string& name, const std::vector<std::string>& sets, bool reduce) {
+  Built b = build(name, sets, reduce);
   std::cout << b.dae.structure().to_text();
   return kDone;
 }
@@ -278,8 +278,8 @@ int solve_static(const StaticArgs& a) {
   ValidityWarnings(b.dae).check(r.y.data());
   for (int i = 0; i < b.dae.size(); ++i)
     if (b.dae.differential()[i])
-      std::cout << "  " << b.dae.variable_names()[i] << " = " << std::setprecision(12) << r.y[i]
-                << "\n";
+      std::cout << "  " << b.dae.variable_names()[i] << " = " << std::setprecision(12)
+                << r.y[b.dae.full_index(i)] << "\n";
   if (csv) {
     csv->row(time, r.y.data());
     csv->commit();
@@ -407,6 +407,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--set", ra.sets, "parameter NAME=VALUE (see `flexframe params MODEL`)");
   run_cmd->add_option("--max-steps", ra.max_steps, "steps allowed in the whole run (1000000)");
   run_cmd->add_option("--max-rows", ra.max_rows, "output rows allowed (10000000)");
+  run_cmd->add_flag("--no-reduce", ra.no_reduce,
+                    "integrate every unknown: no removal of constants and aliases (for comparing)");
   run_cmd->add_option("--vars", ra.vars,
                       "record only variables matching these patterns ('*' wildcard), e.g. "
                       "'rev.*' 'body.frame_a.r_0[*]'");
@@ -419,6 +421,9 @@ int main(int argc, char** argv) {
       app.add_subcommand("structure", "unknowns, equations, states, roots, BLT blocks, index");
   structure_cmd->add_option("MODEL", model, "model name")->required();
   structure_cmd->add_option("--set", sets, "parameter NAME=VALUE");
+  bool no_reduce = false;
+  structure_cmd->add_flag("--no-reduce", no_reduce,
+                          "show the system without the reduction (constants, aliases)");
 
   StaticArgs sa;
   auto* static_cmd = app.add_subcommand("static", "static equilibrium: where does it settle");
@@ -443,6 +448,7 @@ int main(int argc, char** argv) {
   overhead_cmd->add_option("--rtol", oa.run.rtol, "relative tolerance");
   overhead_cmd->add_option("--atol", oa.run.atol, "absolute tolerance");
   overhead_cmd->add_option("--repeat", oa.repeat, "runs of each, for the median (3)");
+  overhead_cmd->add_flag("--no-reduce", oa.run.no_reduce, "the model without the reduction");
   auto* wp_cmd = bench_cmd->add_subcommand(
       "wp",
       "work-precision: IDA over rtol, genalpha and rk4 over dt against the exact modal "
@@ -508,7 +514,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("list")) return list_models();
     if (params->parsed()) return show_params(model);
     if (run_cmd->parsed()) return run(ra);
-    if (structure_cmd->parsed()) return structure(model, sets);
+    if (structure_cmd->parsed()) return structure(model, sets, !no_reduce);
     if (static_cmd->parsed()) return solve_static(sa);
     if (reference_cmd->parsed()) return reference(rfa);
     if (overhead_cmd->parsed()) return bench_overhead(oa);

@@ -18,6 +18,7 @@ class Fixed : public ComponentBase<Fixed> {
   Fixed(const std::string& name, const Params& p);
   explicit Fixed(const std::string& name);
   const char* type() const override { return "Fixed"; }
+  bool time_invariant() const override { return true; }
 
   Frame frame_b{this, "frame_b"};
 
@@ -42,6 +43,7 @@ class World : public ComponentBase<World> {
   World(const std::string& name, const Params& p);
   explicit World(const std::string& name);
   const char* type() const override { return "World"; }
+  bool time_invariant() const override { return true; }
   const Vec3d* gravity() const override { return &p_.g; }
 
   Frame frame_b{this, "frame_b", /*optional=*/true};

@@ -136,7 +136,7 @@ void Assembler::split_dense_rows(Dae::Slot& slot) {
     if (row_of[e.local_eq] < 0)
       kept.push_back(e);
     else
-      slot.dense_jac.push_back({row_of[e.local_eq], e.local_var, e.pos});
+      slot.dense_jac.push_back({row_of[e.local_eq], e.local_var, e.pos, e.scale});
   }
   slot.jac.swap(kept);
 }
@@ -222,8 +222,8 @@ void Assembler::colour_columns(Dae::Slot& slot) {
             [](const auto& a, const auto& b) { return a.color < b.color; });
 }
 
-Dae assemble(Model& model, const std::string& model_name) {
-  return Assembler::run(model, model_name);
+Dae assemble(Model& model, const std::string& model_name, const AssembleOptions& options) {
+  return Assembler::run(model, model_name, options);
 }
 
 /// Stage results passed on: the connection sets as nodes.
@@ -239,7 +239,7 @@ struct Assembler::Topology {
   int node(const Frame* f) const { return node_of[frame_id.at(f)]; }
 };
 
-Dae Assembler::run(Model& model, const std::string& model_name) {
+Dae Assembler::run(Model& model, const std::string& model_name, const AssembleOptions& options) {
   Dae dae;
   dae.report_.model_name = model_name;
   const Topology t = topology(model, dae.report_);
@@ -249,7 +249,7 @@ Dae Assembler::run(Model& model, const std::string& model_name) {
   const graph::Incidence incidence = pattern(dae);
   const graph::IndexAnalysis analysis = check_structure(incidence, dae);
   classify(incidence, analysis, dae);
-  scatter(incidence, dae);
+  scatter(reduce(incidence, options.reduce, dae), dae);
   outputs(model, dae);
   return dae;
 }
@@ -624,6 +624,183 @@ void Assembler::classify(const graph::Incidence& incidence, const graph::IndexAn
   }
 }
 
+namespace {
+
+/// The values of the unknowns a time-invariant component fixes alone: fixed_by[i] is the local
+/// variable that local equation i alone determines, or -1. Newton on those equations together
+/// (each reads one variable, so the Jacobian is diagonal), from the start values; an equation
+/// that does not converge to the rounding level leaves fixed_by[i] = -1 (its unknown stays).
+std::vector<double> solve_fixed_unknowns(const Component& c, const std::vector<double>& start,
+                                         std::vector<int>& fixed_by) {
+  const int n = c.n_local(), m = c.n_equations();
+  std::vector<double> x(start);
+  std::vector<Dual> y(n), yp(n, Dual(0.0)), r(m);
+  ComponentScratch<Dual> scratch(c);
+  std::vector<bool> converged(m, false);
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    for (int j = 0; j < n; ++j) y[j] = Dual(x[j]);
+    for (int i = 0; i < m; ++i)
+      if (fixed_by[i] >= 0) y[fixed_by[i]].t.d[0] = 1.0;
+    Eval<Dual> ev(y.data(), yp.data(), 0.0, scratch.get());
+    Residual<Dual> res(r.data());
+    for (int i = 0; i < m; ++i) r[i] = Dual(0.0);
+    c.residual(ev, res);
+    bool all = true;
+    for (int i = 0; i < m; ++i) {
+      const int j = fixed_by[i];
+      if (j < 0) continue;
+      // the rounding level of an equation like r_0 − r = 0, with margin
+      converged[i] = std::abs(r[i].v) <= 1e-15 * (1.0 + std::abs(x[j]));
+      if (converged[i]) continue;
+      all = false;
+      if (r[i].t.d[0] != 0.0 && std::isfinite(r[i].t.d[0])) x[j] -= r[i].v / r[i].t.d[0];
+    }
+    if (all) break;
+  }
+  for (int i = 0; i < m; ++i)
+    if (!converged[i]) fixed_by[i] = -1;
+  return x;
+}
+
+}  // namespace
+
+graph::Incidence Assembler::reduce(const graph::Incidence& incidence, bool enabled, Dae& dae) {
+  const int n_full = dae.n_, n_eq_full = static_cast<int>(dae.eq_names_.size());
+  enum class Fate { kept, constant, alias };
+  std::vector<Fate> fate(n_full, Fate::kept);
+  std::vector<double> value(n_full, 0.0);
+  std::vector<int> representative(n_full, -1);
+  std::vector<bool> removed(n_eq_full, false);
+  StructureReport::Reduction& report = dae.report_.reduction;
+  report = {};
+  report.enabled = enabled;
+  if (enabled) {
+    // constants: an equation of a time-invariant component that reads one unknown, not its
+    // derivative, fixes it for the whole run (World's and Fixed's r_0 = r, T = T0, v_0 = 0, …)
+    for (const Dae::Slot& slot : dae.slots_) {
+      const Component& c = *slot.component;
+      if (!c.time_invariant()) continue;
+      std::vector<int> fixed_by(c.n_equations(), -1);
+      for (int i = 0; i < c.n_equations(); ++i) {
+        const auto& row = incidence.equations[slot.eq_offset + i];
+        if (row.size() != 1 || row[0].on_derivative || dae.differential_[row[0].variable]) continue;
+        for (int j = 0; j < c.n_local() && fixed_by[i] < 0; ++j)
+          if (slot.global[j] == row[0].variable) fixed_by[i] = j;
+      }
+      std::vector<double> start(c.n_local());
+      for (int j = 0; j < c.n_local(); ++j) start[j] = dae.start_[slot.global[j]];
+      const std::vector<double> x = solve_fixed_unknowns(c, start, fixed_by);
+      for (int i = 0; i < c.n_equations(); ++i) {
+        if (fixed_by[i] < 0) continue;
+        const int v = slot.global[fixed_by[i]];
+        if (fate[v] != Fate::kept) continue;
+        fate[v] = Fate::constant;
+        value[v] = x[fixed_by[i]];
+        removed[slot.eq_offset + i] = true;
+        ++report.constants;
+      }
+    }
+    // nodes of one frame: its flows are zero; of two frames: f_b = −f_a, the later variable an
+    // alias of the earlier (canonical order, so a Reversed model reduces alike)
+    for (const Dae::ConnectionSum& sum : dae.sums_) {
+      if (sum.flows.size() > 2) continue;
+      for (int k = 0; k < 6; ++k) removed[sum.eq_offset + k] = true;
+      const int a = *std::min_element(sum.flows.begin(), sum.flows.end());
+      const int b = *std::max_element(sum.flows.begin(), sum.flows.end());
+      for (int k = 0; k < 6; ++k) {
+        if (sum.flows.size() == 1) {
+          fate[a + k] = Fate::constant;
+          ++report.constants;
+        } else {
+          fate[b + k] = Fate::alias;
+          representative[b + k] = a + k;
+          ++report.aliases;
+        }
+      }
+    }
+  }
+
+  // the solver's numbering: kept unknowns and equations in their full order
+  std::vector<int> col(n_full, -1), row(n_eq_full, -1);
+  dae.kept_.clear();
+  for (int v = 0; v < n_full; ++v)
+    if (fate[v] == Fate::kept) {
+      col[v] = static_cast<int>(dae.kept_.size());
+      dae.kept_.push_back(v);
+    }
+  int n_eq = 0;
+  for (int e = 0; e < n_eq_full; ++e)
+    if (!removed[e]) row[e] = n_eq++;
+  const int n = static_cast<int>(dae.kept_.size());
+  if (n != n_eq)
+    throw std::logic_error("Assembler::reduce: " + std::to_string(n) + " unknowns left for " +
+                           std::to_string(n_eq) + " equations");
+  dae.subst_.assign(n_full, {});
+  for (int v = 0; v < n_full; ++v) {
+    if (fate[v] == Fate::kept) dae.subst_[v] = {col[v], 1.0, 0.0};
+    if (fate[v] == Fate::constant) dae.subst_[v] = {-1, 1.0, value[v]};
+    if (fate[v] == Fate::alias) dae.subst_[v] = {col[representative[v]], -1.0, 0.0};
+  }
+
+  dae.full_names_ = dae.var_names_;
+  auto keep = [&](auto& full, const std::vector<int>& index, int count) {
+    std::remove_reference_t<decltype(full)> reduced;
+    reduced.reserve(count);
+    for (std::size_t k = 0; k < index.size(); ++k)
+      if (index[k] >= 0) reduced.push_back(full[k]);
+    full.swap(reduced);
+  };
+  keep(dae.var_names_, col, n);
+  keep(dae.start_, col, n);
+  keep(dae.differential_, col, n);
+  keep(dae.derivative_level_, col, n);
+
+  graph::Incidence reduced;
+  reduced.n_variables = n;
+  reduced.n_equations = n_eq;
+  reduced.differential = dae.differential_;
+  reduced.equations.resize(n_eq);
+  for (int e = 0; e < n_eq_full; ++e) {
+    if (row[e] < 0) continue;
+    for (const auto& entry : incidence.equations[e]) {
+      const Dae::Substitution& sub = dae.subst_[entry.variable];
+      if (sub.col >= 0) reduced.equations[row[e]].push_back({sub.col, entry.on_derivative});
+    }
+  }
+  keep(dae.eq_names_, row, n_eq);
+  keep(dae.eq_owner_, row, n_eq);
+
+  for (Dae::Slot& slot : dae.slots_) {
+    const int m = slot.component->n_equations();
+    slot.gather.resize(slot.global.size());
+    for (std::size_t j = 0; j < slot.global.size(); ++j)
+      slot.gather[j] = dae.subst_[slot.global[j]];
+    slot.row.resize(m);
+    bool all_kept = true;
+    for (int i = 0; i < m; ++i) {
+      slot.row[i] = row[slot.eq_offset + i];
+      all_kept = all_kept && slot.row[i] >= 0;
+    }
+    std::vector<Dae::JacEntry> entries;
+    for (const Dae::JacEntry& e : slot.jac)
+      if (slot.row[e.local_eq] >= 0 && slot.gather[e.local_var].col >= 0) entries.push_back(e);
+    slot.jac.swap(entries);
+    slot.eq_offset = !all_kept ? -1 : m > 0 ? slot.row[0] : 0;
+  }
+  std::vector<Dae::ConnectionSum> sums;
+  for (Dae::ConnectionSum& sum : dae.sums_) {
+    if (row[sum.eq_offset] < 0) continue;
+    sum.eq_offset = row[sum.eq_offset];
+    for (int& first : sum.flows) first = col[first];
+    sums.push_back(std::move(sum));
+  }
+  dae.sums_.swap(sums);
+  dae.n_ = n;
+  report.unknowns = n;
+  report.equations = n_eq;
+  return reduced;
+}
+
 void Assembler::scatter(const graph::Incidence& incidence, Dae& dae) {
   const int n_var = dae.n_, n_eq = static_cast<int>(dae.eq_names_.size());
   StructureReport& report = dae.report_;
@@ -644,8 +821,11 @@ void Assembler::scatter(const graph::Incidence& incidence, Dae& dae) {
     return static_cast<int>(std::lower_bound(first, last, row) - dae.row_index_.begin());
   };
   for (Dae::Slot& slot : dae.slots_) {
-    for (auto& e : slot.jac)
-      e.pos = position(slot.eq_offset + e.local_eq, slot.global[e.local_var]);
+    for (auto& e : slot.jac) {
+      const Dae::Substitution& g = slot.gather[e.local_var];
+      e.pos = position(slot.row[e.local_eq], g.col);
+      e.scale = g.scale;
+    }
     split_dense_rows(slot);
     colour_columns(slot);
     dae.max_dense_ = std::max(dae.max_dense_,

@@ -9,6 +9,11 @@
 //   pattern          incidence from the structural scalar Dep; misused derivatives, empty rows;
 //   check_structure  balance, singularity and index (core/graph.hpp), the BLT blocks;
 //   classify         what each unknown is for the solver: derivative level or not;
+//   reduce           removes what needs no solving: the unknowns a time-invariant component
+//                    fixes alone (a source's potentials: constants, solved once here), the flows
+//                    of one-frame nodes (zero) and of two-frame nodes (f_b = −f_a, aliases), with
+//                    the equations that gave them; the solvers work on the rest, and
+//                    Dae::expand() gives the full vector back for outputs;
 //   scatter          the CSC pattern, per-component scatter positions, dense rows, colouring;
 //   outputs          the recorded names (every frame's potentials and flows, every internal).
 // Each stage reads the results of the earlier ones (Topology, the roots, the Dae's index,
@@ -24,15 +29,22 @@
 
 namespace flexframe {
 
+struct AssembleOptions {
+  /// Run the reduce stage. Off, the solvers see every unknown and equation (for comparing the
+  /// two, and for looking at the full system).
+  bool reduce = true;
+};
+
 /// Assembles the model into a DAE. The model must outlive the returned Dae.
 /// @throws ModelError for unconnected frames, closed loops, trees without a source or free body,
 ///   and structurally singular or higher-index systems (naming components and variables).
 /// @throws ParameterError for invalid component parameters.
-Dae assemble(Model& model, const std::string& model_name = "model");
+Dae assemble(Model& model, const std::string& model_name = "model",
+             const AssembleOptions& options = {});
 
 class Assembler {
  public:
-  static Dae run(Model& model, const std::string& model_name);
+  static Dae run(Model& model, const std::string& model_name, const AssembleOptions& options);
 
  private:
   struct Topology;  // defined in assembler.cpp
@@ -45,6 +57,8 @@ class Assembler {
   static graph::IndexAnalysis check_structure(const graph::Incidence& incidence, Dae& dae);
   static void classify(const graph::Incidence& incidence, const graph::IndexAnalysis& analysis,
                        Dae& dae);
+  /// Returns the incidence of the solver's equations on the solver's unknowns.
+  static graph::Incidence reduce(const graph::Incidence& incidence, bool enabled, Dae& dae);
   static void scatter(const graph::Incidence& incidence, Dae& dae);
   static void outputs(const Model& model, Dae& dae);
 

@@ -255,6 +255,10 @@ class Component {
   virtual const Vec3d* gravity() const { return nullptr; }
   /// Whether the user gave this potential root a start state (it is then preferred as root).
   virtual bool has_root_start() const { return false; }
+  /// Whether the residual does not depend on time (it never reads Eval::time()): an equation of
+  /// such a component that uses one unknown and no derivative fixes that unknown for the whole
+  /// run, so the assembler's reduction solves it once and removes both (World, Fixed).
+  virtual bool time_invariant() const { return false; }
   /// Appends the times at which an input of this component jumps (see TimeFunction::breakpoints).
   virtual void breakpoints(std::vector<double>& /*out*/) const {}
   /// Appends a warning for each way in which a solution leaves the range where this component's

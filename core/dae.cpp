@@ -77,16 +77,53 @@ const Component* Dae::equation_owner(int i) const {
   return eq_owner_.at(i);
 }
 
+void Dae::expand(const double* y, const double* yp, double* y_full, double* yp_full) const {
+  const int n = full_size();
+  for (int v = 0; v < n; ++v) {
+    const Substitution& s = subst_[v];
+    y_full[v] = s.col >= 0 ? s.scale * y[s.col] : s.value;
+    if (yp_full) yp_full[v] = s.col >= 0 ? s.scale * yp[s.col] : 0.0;
+  }
+}
+
+void Dae::restrict(const double* y_full, double* y) const {
+  for (int i = 0; i < n_; ++i) y[i] = y_full[kept_[i]];
+}
+
+int Dae::solver_index(int v) const {
+  const int col = subst_.at(v).col;
+  return col >= 0 && kept_[col] == v ? col : -1;
+}
+
+namespace {
+
+/// The component's local y and y' from the solver's (s.gather). A removed unknown is never
+/// differential, so its y' is zero.
+template <class Slot, class S>
+void gather(const Slot& s, const double* y, const double* yp, S* y_local, S* yp_local) {
+  const int n = static_cast<int>(s.gather.size());
+  for (int j = 0; j < n; ++j) {
+    const auto& g = s.gather[j];
+    y_local[j] = S(g.col >= 0 ? g.scale * y[g.col] : g.value);
+    yp_local[j] = S(s.differential[j] ? yp[g.col] : 0.0);
+  }
+}
+
+}  // namespace
+
 void Dae::residual(double t, const double* y, const double* yp, double* r, Workspace& ws) const {
   for (const Slot& s : slots_) {
-    const int n = static_cast<int>(s.global.size());
-    for (int j = 0; j < n; ++j) {
-      ws.y[j] = y[s.global[j]];
-      ws.yp[j] = s.differential[j] ? yp[s.global[j]] : 0.0;
-    }
+    gather(s, y, yp, ws.y.data(), ws.yp.data());
     Eval<double> x(ws.y.data(), ws.yp.data(), t, scratch_of(ws.scratch, ws.scratch_doubles));
-    Residual<double> res(r + s.eq_offset);
-    s.component->residual(x, res);
+    if (s.eq_offset >= 0) {
+      Residual<double> res(r + s.eq_offset);
+      s.component->residual(x, res);
+    } else {  // some equations were removed: place the others
+      Residual<double> res(ws.r.data());
+      s.component->residual(x, res);
+      for (std::size_t i = 0; i < s.row.size(); ++i)
+        if (s.row[i] >= 0) r[s.row[i]] = ws.r[i];
+    }
   }
   // connection sets: Σ f = 0, Σ t = 0 over the frames of the set
   for (const ConnectionSum& c : sums_) {
@@ -102,7 +139,7 @@ void Dae::check_solution(const double* y, Workspace& ws,
                          std::vector<std::pair<const Component*, std::string>>& warnings) const {
   std::vector<std::string> found;
   for (const Slot& s : slots_) {
-    for (std::size_t j = 0; j < s.global.size(); ++j) {
+    for (std::size_t j = 0; j < s.global.size(); ++j) {  // y is full: no substitution
       ws.y[j] = y[s.global[j]];
       ws.yp[j] = 0.0;
     }
@@ -120,10 +157,7 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
   for (const Slot& s : slots_) {
     const int n = static_cast<int>(s.global.size());
     const int m = s.component->n_equations();
-    for (int j = 0; j < n; ++j) {
-      ws.dy[j] = Dual(y[s.global[j]]);
-      ws.dyp[j] = Dual(s.differential[j] ? yp[s.global[j]] : 0.0);
-    }
+    gather(s, y, yp, ws.dy.data(), ws.dyp.data());
     // Column j of dF/dy + cj·dF/dy' is the derivative along y_j += ε, y'_j += cj·ε; columns of
     // one colour share a direction, each equation sees at most one of them.
     auto entry = s.jac.begin();
@@ -140,17 +174,14 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
       for (int i = 0; i < m; ++i) ws.dr[i] = Dual(0.0);
       s.component->residual(x, res);
       for (; entry != s.jac.end() && entry->color < c1; ++entry)
-        values[entry->pos] += ws.dr[entry->local_eq].t.d[entry->color - c0];
+        values[entry->pos] += entry->scale * ws.dr[entry->local_eq].t.d[entry->color - c0];
       for (auto it = first_seed; it != seed; ++it) {
         ws.dy[it->second].t.d[it->first - c0] = 0.0;
         ws.dyp[it->second].t.d[it->first - c0] = 0.0;
       }
     }
     if (s.n_dense > 0) {  // the rows the colouring left out
-      for (int j = 0; j < n; ++j) {
-        ws.y[j] = y[s.global[j]];
-        ws.yp[j] = s.differential[j] ? yp[s.global[j]] : 0.0;
-      }
+      gather(s, y, yp, ws.y.data(), ws.yp.data());
       const std::size_t size = static_cast<std::size_t>(s.n_dense) * n;
       std::fill(ws.dense_dy.begin(), ws.dense_dy.begin() + size, 0.0);
       std::fill(ws.dense_dyp.begin(), ws.dense_dyp.begin() + size, 0.0);
@@ -159,7 +190,7 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
       for (const DenseEntry& e : s.dense_jac) {
         const std::size_t k = static_cast<std::size_t>(e.row) * n + e.local_var;
         values[e.pos] +=
-            ws.dense_dy[k] + (s.differential[e.local_var] ? cj * ws.dense_dyp[k] : 0.0);
+            e.scale * (ws.dense_dy[k] + (s.differential[e.local_var] ? cj * ws.dense_dyp[k] : 0.0));
       }
     }
   }
@@ -175,6 +206,12 @@ std::string StructureReport::to_text() const {
     << n_unknowns - static_cast<int>(states.size()) << " algebraic)\n";
   s << "equations: " << n_equations << " (kinematic " << n_kinematic << ", flow " << n_flow
     << ", internal " << n_internal << ", connection sums " << n_connection << ")\n";
+  if (reduction.enabled)
+    s << "for the solver: " << reduction.unknowns << " unknowns, " << reduction.equations
+      << " equations (removed: " << reduction.constants << " constants, " << reduction.aliases
+      << " aliases)\n";
+  else
+    s << "for the solver: " << reduction.unknowns << " unknowns (reduction off)\n";
   s << "states:";
   if (states.empty()) s << " none";
   for (std::size_t i = 0; i < states.size() && i < 40; ++i) s << " " << states[i];

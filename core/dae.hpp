@@ -30,6 +30,13 @@ struct StructureReport {
   /// Cost of one Jacobian: component evaluations with kChunk AD directions each (Σ over the
   /// components of ⌈colours / kChunk⌉), and the rows given by Component::dense_jacobian.
   int jacobian_passes = 0, dense_rows = 0;
+  /// The reduction (Assembler's reduce stage): what the solvers integrate, and what it removed.
+  struct Reduction {
+    bool enabled = true;
+    int unknowns = 0, equations = 0;  ///< left for the solvers
+    int constants = 0;  ///< unknowns fixed for the whole run (a source's potentials, open flows)
+    int aliases = 0;    ///< flows of two-frame nodes, f_b = −f_a
+  } reduction;
   std::string to_text() const;
 };
 
@@ -47,7 +54,26 @@ class Dae {
     std::vector<double> scratch_doubles;      ///< components' doubles besides the scalars
   };
 
+  /// Unknowns the solvers work on: the model's, less those the assembler's reduction removed
+  /// (StructureReport::reduction). residual(), jacobian(), the pattern, start(),
+  /// variable_names(), differential(), derivative_level() and equation_names() count in this
+  /// numbering.
   int size() const { return n_; }
+  /// Every named unknown of the model, before the reduction. OutputFn's vectors,
+  /// StaticResult::y, check_solution(), find() and output_variables() count in this numbering;
+  /// expand() and restrict() convert.
+  int full_size() const { return static_cast<int>(subst_.size()); }
+  const std::vector<std::string>& full_variable_names() const { return full_names_; }
+  /// The full y and y' (full_size() each) of the solver's y and y' (size() each): a removed
+  /// constant takes its value (and y' = 0), an alias ±its representative. yp and yp_full may both
+  /// be null.
+  void expand(const double* y, const double* yp, double* y_full, double* yp_full) const;
+  /// The solver's y (size()) from a full one: the unknowns the reduction kept.
+  void restrict(const double* y_full, double* y) const;
+  /// The solver's index of full unknown v, or -1 when the reduction removed it.
+  int solver_index(int v) const;
+  /// The full index of the solver's unknown i.
+  int full_index(int i) const { return kept_.at(i); }
   int nnz() const { return static_cast<int>(row_index_.size()); }
   const std::vector<std::string>& variable_names() const { return var_names_; }
   const std::vector<std::string>& equation_names() const { return eq_names_; }
@@ -57,7 +83,7 @@ class Dae {
   /// some y' (an acceleration, a cut flow), as the BLT order of the index-1 system shows? Its
   /// Newton error is 1/h times the states', like y' itself (solver/ida_solver.cpp uses this).
   const std::vector<bool>& derivative_level() const { return derivative_level_; }
-  /// Start values of y (y' starts at zero).
+  /// Start values of the solver's y (y' starts at zero).
   const std::vector<double>& start() const { return start_; }
   /// Index of a variable by its name (any alias of a frame potential works).
   /// @throws ModelError naming the closest names when there is no such variable.
@@ -83,7 +109,7 @@ class Dae {
   const std::vector<std::string>& output_names() const { return output_names_; }
   const std::vector<int>& output_variables() const { return output_vars_; }
 
-  /// Component::check_solution of every component at the solution y (size()): appends each
+  /// Component::check_solution of every component at the solution y (full_size()): appends each
   /// warning with the component that raised it. Gathers into ws; for outputs, not for solving.
   void check_solution(const double* y, Workspace& ws,
                       std::vector<std::pair<const Component*, std::string>>& warnings) const;
@@ -94,18 +120,30 @@ class Dae {
 
  private:
   friend class Assembler;
+  /// How a full unknown follows from the solver's y: scale·y[col], or `value` when col < 0.
+  struct Substitution {
+    int col = -1;
+    double scale = 1.0;
+    double value = 0.0;
+  };
   struct JacEntry {
     int local_eq, local_var, color, pos;
+    double scale = 1.0;  ///< the local variable's Substitution::scale
   };
   struct DenseEntry {
     int row;  ///< index into Component::dense_equations()
     int local_var, pos;
+    double scale = 1.0;
   };
   struct Slot {
     const Component* component;
-    std::vector<int> global;  ///< local variable -> global variable
+    std::vector<int> global;           ///< local variable -> full variable
+    std::vector<Substitution> gather;  ///< local variable -> its value from the solver's y
     std::vector<bool> differential;
+    /// First equation in the full numbering until the reduction, then in the solver's; -1 when
+    /// the reduction removed some of the component's equations (then `row` places each).
     int eq_offset = 0;
+    std::vector<int> row;  ///< local equation -> solver equation, or -1 (removed)
     /// Structurally orthogonal columns (no equation uses two of them) share a colour and so one
     /// AD direction: the Jacobian takes ceil(n_colors / kChunk) evaluations, not n_local / kChunk.
     std::vector<std::pair<int, int>> seeds;  ///< (colour, local variable), sorted by colour
@@ -123,6 +161,9 @@ class Dae {
   };
 
   int n_ = 0;
+  std::vector<Substitution> subst_;      ///< per full variable
+  std::vector<int> kept_;                ///< solver variable -> full variable
+  std::vector<std::string> full_names_;  ///< per full variable
   std::vector<Slot> slots_;
   std::vector<ConnectionSum> sums_;
   std::vector<std::string> var_names_, eq_names_;

@@ -439,8 +439,14 @@ const char* method_name(Method m) {
   return "unknown";
 }
 
-SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& output) {
+SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& full_output) {
   check_solver_options(o);
+  // the solvers integrate the reduced unknowns; the caller sees every unknown
+  std::vector<double> y_full(dae.full_size()), yp_full(dae.full_size());
+  const OutputFn output = [&](double t, const double* y, const double* yp) {
+    dae.expand(y, yp, y_full.data(), yp_full.data());
+    full_output(t, y_full.data(), yp_full.data());
+  };
   switch (o.method) {
     case Method::genalpha:
       return simulate_fixed_step(dae, o, output, *make_genalpha(dae, o));

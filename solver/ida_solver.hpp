@@ -67,7 +67,8 @@ struct SolverStats {
 /// @throws ParameterError naming the first option that is out of range, its value and the rule.
 void check_solver_options(const SolverOptions& options);
 
-/// Called at t_start and at every output time with y(t) and y'(t) (size dae.size()).
+/// Called at t_start and at every output time with y(t) and y'(t), every unknown of the model
+/// (size dae.full_size(), indexed by dae.find() and dae.output_variables()).
 using OutputFn = std::function<void(double t, const double* y, const double* yp)>;
 
 /// Consistent initial values (IDACalcIC: algebraic y and differential y' from the differential y
@@ -90,18 +91,19 @@ struct StaticOptions {
 };
 
 struct StaticResult {
-  std::vector<double> y;
-  int pseudo_steps = 0;        ///< continuation steps taken
+  std::vector<double> y;  ///< every unknown of the model (dae.full_size(), indexed by dae.find())
+  int pseudo_steps = 0;   ///< continuation steps taken
   int newton_iterations = 0;   ///< Newton iterations over all steps
   double residual_norm = 0.0;  ///< max |F(t, y, 0)| at y
 };
 
 /// Static equilibrium, "where does it settle": y' = 0 (nothing moves) and F(t, y, 0) = 0, from
-/// y_guess (dae.start() when empty). Newton with KLU inside pseudo-transient continuation: each
-/// step is a backward-Euler step of the model's own dynamics, F(t, y, (y − y_prev)/Δτ) = 0, which
-/// damps motion, and Δτ grows as the static residual falls (switched evolution relaxation) until
-/// the last steps are plain Newton on F(t, y, 0). So the solve lands on the stable equilibrium the
-/// motion would reach, not on whichever root is nearest (a pendulum at 170° hangs down).
+/// y_guess (a full vector like StaticResult::y; the start values when empty). Newton with KLU
+/// inside pseudo-transient continuation: each step is a backward-Euler step of the model's own
+/// dynamics, F(t, y, (y − y_prev)/Δτ) = 0, which damps motion, and Δτ grows as the static residual
+/// falls (switched evolution relaxation) until the last steps are plain Newton on F(t, y, 0). So
+/// the solve lands on the stable equilibrium the motion would reach, not on whichever root is
+/// nearest (a pendulum at 170° hangs down).
 /// @throws SolverError when the Jacobian is singular (e.g. a free body has no equilibrium) or
 ///   Newton does not converge, naming the equations with the largest residual.
 StaticResult solve_static(const Dae& dae, const StaticOptions& options = {},

@@ -351,10 +351,16 @@ StaticResult solve_static(const Dae& dae, const StaticOptions& o, std::vector<do
     throw ParameterError("static.max_iterations: must be at least 1 (got " +
                          std::to_string(o.max_iterations) + ")");
   StaticResult result;
-  result.y = y_guess.empty() ? dae.start() : std::move(y_guess);
-  if (static_cast<int>(result.y.size()) != n)
-    throw ParameterError("static.y_guess: size must equal the number of unknowns (" +
-                         std::to_string(result.y.size()) + ")");
+  if (y_guess.empty()) {
+    result.y = dae.start();
+  } else {  // a full vector, as StaticResult::y
+    if (static_cast<int>(y_guess.size()) != dae.full_size())
+      throw ParameterError("static.y_guess: size must equal the number of unknowns, " +
+                           std::to_string(dae.full_size()) + " (got " +
+                           std::to_string(y_guess.size()) + ")");
+    result.y.resize(n);
+    dae.restrict(y_guess.data(), result.y.data());
+  }
   {  // start from kinematics consistent with the guessed coordinates
     std::vector<double> yp(n, 0.0);
     try {
@@ -413,6 +419,9 @@ StaticResult solve_static(const Dae& dae, const StaticOptions& o, std::vector<do
     norm = new_norm;
     if (cj == 0.0) {  // Newton on the static equations themselves converged
       result.residual_norm = norm;
+      std::vector<double> full(dae.full_size());
+      dae.expand(result.y.data(), nullptr, full.data(), nullptr);
+      result.y.swap(full);
       return result;
     }
     // switched evolution relaxation, with a floor: Δτ grows at least geometrically, so that the

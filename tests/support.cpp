@@ -41,7 +41,7 @@ Assembled assemble_named(const std::string& name, const Params& sets) {
 Trajectory simulate_into_memory(const Dae& dae, const SolverOptions& o) {
   Trajectory tr;
   tr.dae = &dae;
-  const int n = dae.size();
+  const int n = dae.full_size();  // outputs carry every unknown
   tr.stats = simulate(dae, o, [&](double t, const double* y, const double* yp) {
     tr.t.push_back(t);
     tr.y.emplace_back(y, y + n);

@@ -31,9 +31,11 @@ TEST(OutputProjection, NeedsFewNewtonMatricesAndAboutTwoResidualsPerOutput) {
     // about 1e-2, and a third where the floor stops the iteration (measured 2.7 and 3.2).
     EXPECT_LE(tr.stats.output_residual_evals, 3.4 * outputs) << "nelm " << nelm;
     // A fresh Newton matrix (two AD Jacobians and a factorisation) only when the old one no
-    // longer contracts down to the floor: measured 38 and 298 per 1001 outputs (74 and 692
-    // before the floor was learned).
-    EXPECT_LE(tr.stats.output_jacobian_evals, outputs / 3.0) << "nelm " << nelm;
+    // longer contracts down to the floor: measured 38 and 298 per 1001 outputs on the full
+    // system, 38 and 344 on the reduced one (its rounding differs, and so the floor's stalls:
+    // 116 against 112 at nelm 30, 504 against 462 at nelm 50); 74 and 692 before the floor was
+    // learned.
+    EXPECT_LE(tr.stats.output_jacobian_evals, 0.4 * outputs) << "nelm " << nelm;
   }
 }
 

@@ -86,7 +86,11 @@ TEST(SolverRobustness, StepLoadedBeamsStartAtTightTolerances) {
 
 TEST(SolverRobustness, DerivativeLevelIsWhatDependsOnADerivative) {
   auto a = test::assemble_named("ForceXZTorqueXZ");
-  auto level = [&](const std::string& v) { return bool(a.dae.derivative_level()[a.dae.find(v)]); };
+  auto level = [&](const std::string& v) {
+    const int i = a.dae.solver_index(a.dae.find(v));
+    EXPECT_GE(i, 0) << v << " should be left to the solver";
+    return i >= 0 && a.dae.derivative_level()[i];
+  };
   // poses and velocities follow from the states; accelerations and cut flows from their rates
   EXPECT_FALSE(level("beam.frame_b.r_0[2]"));
   EXPECT_FALSE(level("beam.frame_b.v_0[2]"));
