@@ -808,10 +808,12 @@ void Assembler::scatter(const graph::Incidence& incidence, Dae& dae) {
   for (int e = 0; e < n_eq; ++e)
     for (const auto& entry : incidence.equations[e]) rows_of[entry.variable].push_back(e);
   dae.col_start_.assign(n_var + 1, 0);
+  dae.leaf_.assign(n_var, false);
   for (int v = 0; v < n_var; ++v) {
     auto& rows = rows_of[v];
     std::sort(rows.begin(), rows.end());
     rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    dae.leaf_[v] = !dae.differential_[v] && rows.size() == 1;
     dae.col_start_[v + 1] = dae.col_start_[v] + static_cast<int>(rows.size());
     dae.row_index_.insert(dae.row_index_.end(), rows.begin(), rows.end());
   }

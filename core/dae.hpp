@@ -83,6 +83,10 @@ class Dae {
   /// some y' (an acceleration, a cut flow), as the BLT order of the index-1 system shows? Its
   /// Newton error is 1/h times the states', like y' itself (solver/ida_solver.cpp uses this).
   const std::vector<bool>& derivative_level() const { return derivative_level_; }
+  /// Per variable: is it an algebraic unknown no other equation reads — one the rest of the
+  /// system does not depend on (an energy, a load's power, an open frame's pose)? Its Newton
+  /// error cannot feed back, so the integrator need not test it (solver/ida_solver.cpp).
+  const std::vector<bool>& leaf() const { return leaf_; }
   /// Start values of the solver's y (y' starts at zero).
   const std::vector<double>& start() const { return start_; }
   /// Index of a variable by its name (any alias of a frame potential works).
@@ -168,7 +172,7 @@ class Dae {
   std::vector<ConnectionSum> sums_;
   std::vector<std::string> var_names_, eq_names_;
   std::vector<const Component*> eq_owner_;
-  std::vector<bool> differential_, derivative_level_;
+  std::vector<bool> differential_, derivative_level_, leaf_;
   std::vector<double> start_;
   std::vector<int> col_start_, row_index_;
   std::vector<std::string> output_names_;

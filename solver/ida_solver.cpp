@@ -48,20 +48,25 @@ struct Problem {
 /// out: its Newton error is cj = 1/h times the states' and is controlled through them. Testing it
 /// made the start of a step-loaded beam fail: at h ≈ 1e-24 the rounding of the states, times
 /// 1/h, swamps any tolerance (Beam15 at its defaults, ForceXZTorqueXZ at nelm ≥ 6 and rtol
-/// 1e-10: IDA_CONV_FAIL at t ≈ 0). IDASetSuppressAlg keeps every algebraic unknown out of the
-/// local error test either way.
+/// 1e-10: IDA_CONV_FAIL at t ≈ 0). A leaf (Dae::leaf: an unknown no other equation reads, an
+/// energy or a load's power) is left out too: nothing depends on its Newton error, and its
+/// rounding can be far above rtol·|y|. E_el = ½·qᵀ·K·q of a 320-element beam rounds at 1e-7 of
+/// itself (cancellation in qᵀ·K·q); tested, it took IDA's Newton to 444 convergence failures in
+/// the first 0.04 s of ForceXZTorqueXZ at rtol 1e-6, left out to 186. IDASetSuppressAlg keeps
+/// every algebraic unknown out of the local error test either way.
 int weights_cb(N_Vector yy, N_Vector ewt, void* user) {
   auto* p = static_cast<Problem*>(user);
   const double* y = N_VGetArrayPointer(yy);
   double* w = N_VGetArrayPointer(ewt);
   const std::vector<bool>& differential = p->dae->differential();
   const std::vector<bool>& derivative_level = p->dae->derivative_level();
+  const std::vector<bool>& leaf = p->dae->leaf();
   constexpr double kUntested = 1e30;  // a size whose weight leaves the unknown out of the test
   for (int i = 0; i < p->dae->size(); ++i) {
     double size = std::abs(y[i]);
     if (!differential[i] && !p->algebraic_error_test) {
       p->nominal[i] = std::max(p->nominal[i], size);
-      size = derivative_level[i] ? kUntested : p->nominal[i];
+      size = derivative_level[i] || leaf[i] ? kUntested : p->nominal[i];
     }
     const double tol = p->rtol * size + p->atol;
     if (!(tol > 0.0) || !std::isfinite(tol)) return -1;

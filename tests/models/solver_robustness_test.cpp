@@ -103,5 +103,26 @@ TEST(SolverRobustness, DerivativeLevelIsWhatDependsOnADerivative) {
   EXPECT_FALSE(level("beam.q[2]"));  // a state is never derivative-level
 }
 
+TEST(SolverRobustness, LeavesAreTheUnknownsNothingElseReads) {
+  auto a = test::assemble_named("ForceXZTorqueXZ");
+  auto leaf = [&](const std::string& v) {
+    const int i = a.dae.solver_index(a.dae.find(v));
+    EXPECT_GE(i, 0) << v << " should be left to the solver";
+    return i >= 0 && a.dae.leaf()[i];
+  };
+  // outputs no equation but their own reads: the beam's energies, the loads' power, and the
+  // tip's acceleration (the loads read the tip's pose and velocity, not its acceleration)
+  EXPECT_TRUE(leaf("beam.E_el"));
+  EXPECT_TRUE(leaf("beam.E_kin"));
+  EXPECT_TRUE(leaf("force.power"));
+  EXPECT_TRUE(leaf("beam.frame_b.a_0[2]"));
+  // what the dynamics reads: a state, the tip's pose (the loads are resolved in it) and
+  // velocity (their power), the cut flows
+  EXPECT_FALSE(leaf("beam.q[2]"));
+  EXPECT_FALSE(leaf("beam.frame_b.R.T[1,1]"));
+  EXPECT_FALSE(leaf("beam.frame_b.v_0[2]"));
+  EXPECT_FALSE(leaf("beam.frame_b.f[2]"));
+}
+
 }  // namespace
 }  // namespace flexframe
