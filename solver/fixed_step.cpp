@@ -34,11 +34,28 @@ SolverStats simulate_fixed_step(const Dae& dae, const SolverOptions& o, const Ou
   // the rounding floor of a large beam, which the default 1e-13 is not
   projector.set_tolerance(std::max(1e-13, 1e-3 * o.rtol));
   std::vector<double> y_ahead(n), yp_ahead(n);
-  // Outputs as IDA's: the algebraic y and the differential y' solve F = 0 at the step's
-  // differential y; the algebraic y' by a forward difference over δ, as the initial values'.
+  // The algebraic y of the last two outputs, to start the next projection from their linear
+  // extrapolation (error O(dt_out²)) instead of the method's own algebraic values, which
+  // generalized-α holds at its stage t_n + (1 − α_f)·h, an O(h) error: from those the simplified
+  // Newton started near a backward error of 1 and took a fresh Newton matrix at most outputs
+  // (1840 for 1001 outputs of ForceXZTorqueXZ at dt = dt_out = 1e-4). Cleared at a restart (an
+  // input's jump moves the algebraic unknowns).
+  std::vector<double> y_last(n), y_before(n);
+  double t_last = 0.0, t_before = 0.0;
+  int history = 0;
   auto consistent_output = [&](double t) {
     method.state(y, yp);
+    if (history == 2) {
+      const double s = (t - t_last) / (t_last - t_before);
+      for (int i = 0; i < n; ++i)
+        if (!diff[i]) y[i] = y_last[i] + s * (y_last[i] - y_before[i]);
+    }
     projector.project(t, y, yp);
+    y_before.swap(y_last);
+    y_last = y;
+    t_before = t_last;
+    t_last = t;
+    history = std::min(history + 1, 2);
     const double delta = 1e-7 * std::max(1.0, std::abs(t));
     for (int i = 0; i < n; ++i) {
       y_ahead[i] = diff[i] ? y[i] + delta * yp[i] : y[i];
@@ -60,6 +77,7 @@ SolverStats simulate_fixed_step(const Dae& dae, const SolverOptions& o, const Ou
         consistent_initial_values(dae, t, y, yp);
         method.restart(t, y, yp);
         restart_pending = false;
+        history = 0;
       }
       double t_stop = t_out;
       if (next_jump < jumps.size() && jumps[next_jump] < t_out - 1e-12 * scale) {

@@ -135,6 +135,19 @@ TEST(GenAlpha, OutputsAreConsistentWithTheirStates) {
   EXPECT_NEAR(tr.stats.last_step, 1e-2, 1e-15);  // 0.05/5, rounded
 }
 
+TEST(GenAlpha, OutputEveryStepReusesTheProjectionsNewtonMatrix) {
+  // An output at every step of a damped beam: the projection starts from the last two outputs'
+  // extrapolated algebraic unknowns, within O(dt²) of the answer, so one factorisation serves
+  // several outputs. From generalized-α's own algebraic values (held at the stage
+  // t_n + (1 − α_f)·h, an O(h) error) it took 1787 Newton matrices for these 1001 outputs, 238
+  // now (rtol 1e-6: the projection's target 1e-9).
+  auto a = test::assemble_named("ForceXZTorqueXZ", {{"material_damping", 1.0}, {"zeta", 0.012921}});
+  SolverOptions o = fixed_step(Method::genalpha, 1e-4, 0.1, 1e-4);
+  const auto tr = test::simulate_into_memory(a.dae, o);
+  ASSERT_EQ(tr.t.size(), 1001u);
+  EXPECT_LE(tr.stats.output_jacobian_evals, 0.5 * 1001);
+}
+
 /// Generalized-α's amplification matrix on ẏ = λ·y, an independent statement of the recursion:
 /// rows ẏ_{n+αm} = λ·y_{n+αf} and the γ update, in (y, h·ẏ), with λ·h given.
 Eigen::Matrix2cd amplification(double rho_inf, std::complex<double> lambda_h) {
