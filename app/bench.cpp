@@ -489,7 +489,7 @@ int bench_scaling(const StudyArgs& a) {
         row.result.status = "skipped: budget (a smaller size was over)";
       } else {
         Built b = build(f.model, sets);
-        row.unknowns = b.dae.size();
+        row.unknowns = b.dae.full_size();  // the model's, as before the reduction
         SolverOptions o = solver_options(*b.spec, ra);
         o.t_end = o.t_start + span;
         row.t_end = span;

@@ -674,16 +674,23 @@ graph::Incidence Assembler::reduce(const graph::Incidence& incidence, bool enabl
   StructureReport::Reduction& report = dae.report_.reduction;
   report = {};
   report.enabled = enabled;
+  std::vector<bool> is_flow(n_full, false);
+  for (const Dae::ConnectionSum& sum : dae.sums_)
+    for (int first : sum.flows)
+      for (int k = 0; k < 6; ++k) is_flow[first + k] = true;
   if (enabled) {
     // constants: an equation of a time-invariant component that reads one unknown, not its
-    // derivative, fixes it for the whole run (World's and Fixed's r_0 = r, T = T0, v_0 = 0, …)
+    // derivative, fixes it for the whole run (World's and Fixed's r_0 = r, T = T0, v_0 = 0, …).
+    // Potentials only: a flow belongs to its node's sum, which the pass below reduces.
     for (const Dae::Slot& slot : dae.slots_) {
       const Component& c = *slot.component;
       if (!c.time_invariant()) continue;
       std::vector<int> fixed_by(c.n_equations(), -1);
       for (int i = 0; i < c.n_equations(); ++i) {
         const auto& row = incidence.equations[slot.eq_offset + i];
-        if (row.size() != 1 || row[0].on_derivative || dae.differential_[row[0].variable]) continue;
+        if (row.size() != 1 || row[0].on_derivative || dae.differential_[row[0].variable] ||
+            is_flow[row[0].variable])
+          continue;
         for (int j = 0; j < c.n_local() && fixed_by[i] < 0; ++j)
           if (slot.global[j] == row[0].variable) fixed_by[i] = j;
       }
@@ -786,12 +793,18 @@ graph::Incidence Assembler::reduce(const graph::Incidence& incidence, bool enabl
       if (slot.row[e.local_eq] >= 0 && slot.gather[e.local_var].col >= 0) entries.push_back(e);
     slot.jac.swap(entries);
     slot.eq_offset = !all_kept ? -1 : m > 0 ? slot.row[0] : 0;
+    slot.active = std::any_of(slot.row.begin(), slot.row.end(), [](int r) { return r >= 0; });
   }
   std::vector<Dae::ConnectionSum> sums;
   for (Dae::ConnectionSum& sum : dae.sums_) {
     if (row[sum.eq_offset] < 0) continue;
     sum.eq_offset = row[sum.eq_offset];
-    for (int& first : sum.flows) first = col[first];
+    for (int& first : sum.flows) {
+      for (int k = 0; k < 6; ++k)  // the residual reads a frame's 6 flows as one run
+        if (col[first + k] != col[first] + k || col[first] < 0)
+          throw std::logic_error("Assembler::reduce: a kept connection sum lost a flow");
+      first = col[first];
+    }
     sums.push_back(std::move(sum));
   }
   dae.sums_.swap(sums);

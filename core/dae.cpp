@@ -113,6 +113,7 @@ void gather(const Slot& s, const double* y, const double* yp, S* y_local, S* yp_
 
 void Dae::residual(double t, const double* y, const double* yp, double* r, Workspace& ws) const {
   for (const Slot& s : slots_) {
+    if (!s.active) continue;
     gather(s, y, yp, ws.y.data(), ws.yp.data());
     Eval<double> x(ws.y.data(), ws.yp.data(), t, scratch_of(ws.scratch, ws.scratch_doubles));
     if (s.eq_offset >= 0) {
@@ -155,6 +156,7 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
                    Workspace& ws) const {
   std::fill(values, values + nnz(), 0.0);
   for (const Slot& s : slots_) {
+    if (!s.active) continue;
     const int n = static_cast<int>(s.global.size());
     const int m = s.component->n_equations();
     gather(s, y, yp, ws.dy.data(), ws.dyp.data());

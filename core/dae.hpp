@@ -56,8 +56,8 @@ class Dae {
 
   /// Unknowns the solvers work on: the model's, less those the assembler's reduction removed
   /// (StructureReport::reduction). residual(), jacobian(), the pattern, start(),
-  /// variable_names(), differential(), derivative_level() and equation_names() count in this
-  /// numbering.
+  /// variable_names(), differential(), derivative_level(), leaf() and equation_names() count in
+  /// this numbering. It can be 0: a model of a World alone has nothing to solve.
   int size() const { return n_; }
   /// Every named unknown of the model, before the reduction. OutputFn's vectors,
   /// StaticResult::y, check_solution(), find() and output_variables() count in this numbering;
@@ -85,7 +85,9 @@ class Dae {
   const std::vector<bool>& derivative_level() const { return derivative_level_; }
   /// Per variable: is it an algebraic unknown no other equation reads — one the rest of the
   /// system does not depend on (an energy, a load's power, an open frame's pose)? Its Newton
-  /// error cannot feed back, so the integrator need not test it (solver/ida_solver.cpp).
+  /// error cannot feed back, so the integrator need not test it (solver/ida_solver.cpp); every
+  /// output is projected onto F = 0 anyway. Today's leaves are linear definitions with a unit
+  /// coefficient (E_el − ½·qᵀ·K·q, R.T_b − …), so one Newton iteration settles them.
   const std::vector<bool>& leaf() const { return leaf_; }
   /// Start values of the solver's y (y' starts at zero).
   const std::vector<double>& start() const { return start_; }
@@ -108,7 +110,8 @@ class Dae {
   void jacobian(double t, double cj, const double* y, const double* yp, double* values,
                 Workspace& ws) const;
 
-  /// Recorded outputs: every frame's potentials and flows (aliases included) and every internal
+  /// Recorded outputs: every frame's potentials and flows (under each frame's name, so a node's
+  /// potentials appear once per frame) and every internal
   /// variable, named Modelica-style with 1-based indices.
   const std::vector<std::string>& output_names() const { return output_names_; }
   const std::vector<int>& output_variables() const { return output_vars_; }
@@ -148,6 +151,7 @@ class Dae {
     /// the reduction removed some of the component's equations (then `row` places each).
     int eq_offset = 0;
     std::vector<int> row;  ///< local equation -> solver equation, or -1 (removed)
+    bool active = true;    ///< false when the reduction removed all its equations: not evaluated
     /// Structurally orthogonal columns (no equation uses two of them) share a colour and so one
     /// AD direction: the Jacobian takes ceil(n_colors / kChunk) evaluations, not n_local / kChunk.
     std::vector<std::pair<int, int>> seeds;  ///< (colour, local variable), sorted by colour

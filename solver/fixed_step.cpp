@@ -38,14 +38,16 @@ SolverStats simulate_fixed_step(const Dae& dae, const SolverOptions& o, const Ou
   // extrapolation (error O(dt_out²)) instead of the method's own algebraic values, which
   // generalized-α holds at its stage t_n + (1 − α_f)·h, an O(h) error: from those the simplified
   // Newton started near a backward error of 1 and took a fresh Newton matrix at most outputs
-  // (1840 for 1001 outputs of ForceXZTorqueXZ at dt = dt_out = 1e-4). Cleared at a restart (an
-  // input's jump moves the algebraic unknowns).
+  // (1787 for 1001 outputs of ForceXZTorqueXZ at dt = dt_out = 1e-4, rtol 1e-6; 238 now). Only
+  // for outputs at most 4 steps apart: further apart, O(dt_out²) is no better than O(h)
+  // (PendulumChain at dt 1e-3, dt_out 0.2: 199 Newton matrices extrapolated, 181 not). Cleared
+  // at a restart (an input's jump moves the algebraic unknowns).
   std::vector<double> y_last(n), y_before(n);
   double t_last = 0.0, t_before = 0.0;
   int history = 0;
   auto consistent_output = [&](double t) {
     method.state(y, yp);
-    if (history == 2) {
+    if (history == 2 && t - t_last <= 4.0 * stats.last_step * (1.0 + 1e-9)) {
       const double s = (t - t_last) / (t_last - t_before);
       for (int i = 0; i < n; ++i)
         if (!diff[i]) y[i] = y_last[i] + s * (y_last[i] - y_before[i]);

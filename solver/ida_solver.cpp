@@ -452,6 +452,17 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& ful
     dae.expand(y, yp, y_full.data(), yp_full.data());
     full_output(t, y_full.data(), yp_full.data());
   };
+  if (dae.size() == 0) {  // every unknown is a constant (a World alone): nothing to integrate
+    SolverStats stats;
+    for (long k = 0;; ++k) {
+      double t = o.t_start + static_cast<double>(k) * o.dt_out;
+      if (t > o.t_end - 1e-9 * o.dt_out) t = o.t_end;
+      output(t, nullptr, nullptr);
+      ++stats.outputs;
+      if (t >= o.t_end) break;
+    }
+    return stats;
+  }
   switch (o.method) {
     case Method::genalpha:
       return simulate_fixed_step(dae, o, output, *make_genalpha(dae, o));

@@ -351,6 +351,11 @@ StaticResult solve_static(const Dae& dae, const StaticOptions& o, std::vector<do
     throw ParameterError("static.max_iterations: must be at least 1 (got " +
                          std::to_string(o.max_iterations) + ")");
   StaticResult result;
+  if (n == 0) {  // every unknown is a constant (a World alone): already at rest
+    result.y.resize(dae.full_size());
+    dae.expand(nullptr, nullptr, result.y.data(), nullptr);
+    return result;
+  }
   if (y_guess.empty()) {
     result.y = dae.start();
   } else {  // a full vector, as StaticResult::y

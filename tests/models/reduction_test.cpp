@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "components/fixed.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {
@@ -162,6 +163,31 @@ TEST(Reduction, StaticEquilibriumIsTheFullSystems) {
     }
     EXPECT_LE(worst, 1e-9 * scale) << model;
   }
+}
+
+TEST(Reduction, AWorldAloneLeavesNothingToSolveAndStillRunsAndSettles) {
+  // the World's 24 potentials are constants and its open frame's 6 flows are zero: the solvers
+  // get an empty system, and the outputs still carry the 30 unknowns
+  Model m;
+  m.add<World>("world");
+  const Dae dae = assemble(m, "world only");
+  EXPECT_EQ(dae.size(), 0);
+  EXPECT_EQ(dae.full_size(), 30);
+  SolverOptions o;
+  o.t_end = 0.1;
+  o.dt_out = 0.05;
+  std::vector<double> times;
+  const SolverStats stats = simulate(dae, o, [&](double t, const double* y, const double* yp) {
+    times.push_back(t);
+    EXPECT_EQ(y[dae.find("world.frame_b.R.T[2,2]")], 1.0);
+    EXPECT_EQ(y[dae.find("world.frame_b.r_0[1]")], 0.0);
+    EXPECT_EQ(yp[dae.find("world.frame_b.f[3]")], 0.0);
+  });
+  EXPECT_EQ(times, (std::vector<double>{0.0, 0.05, 0.1}));
+  EXPECT_EQ(stats.outputs, 3);
+  const StaticResult s = solve_static(dae);
+  ASSERT_EQ(static_cast<int>(s.y.size()), 30);
+  EXPECT_EQ(s.y[dae.find("world.frame_b.R.T[3,3]")], 1.0);
 }
 
 TEST(Reduction, ReversedModelsStayBitIdentical) {

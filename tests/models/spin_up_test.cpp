@@ -66,7 +66,9 @@ std::vector<double> spinning_frequencies(double Omega, bool stiffening) {
   StaticOptions so;
   so.time = 1.0;  // steady spin: q̇ = 0 in the hub frame, the centrifugal stretch
   const StaticResult s = solve_static(a.dae, so);
-  return linear_frequencies(a.dae, so.time, s.y, 1e4);
+  std::vector<double> y(a.dae.size());  // the solver's numbering, as the Jacobian reads it
+  a.dae.restrict(s.y.data(), y.data());
+  return linear_frequencies(a.dae, so.time, y, 1e4);
 }
 
 /// Southwell coefficient of the first clamped-free mode: dω²/dΩ² at Ω = 0 for bending out of
