@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -23,10 +24,18 @@ std::string quote(const std::string& s) {
 
 /// Runs gnuplot on `script`; empty on success, else why not.
 std::string run_gnuplot(const std::string& script, const std::string& svg) {
+  // Without gnuplot the shell exits at once, and writing the script into its closed pipe would
+  // raise SIGPIPE and end the whole program (status 141, a race the sanitizer build lost):
+  // ignored here, the write fails quietly and the shell's status says why.
+  void (*previous)(int) = std::signal(SIGPIPE, SIG_IGN);
   FILE* gp = popen("gnuplot 2>/dev/null", "w");
-  if (!gp) return "gnuplot could not be started";
+  if (!gp) {
+    std::signal(SIGPIPE, previous);
+    return "gnuplot could not be started";
+  }
   std::fwrite(script.data(), 1, script.size(), gp);
   const int status = pclose(gp);
+  std::signal(SIGPIPE, previous);
   // the shell's 127: no such command
   if (status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 127)
     return "gnuplot is not installed (Debian: apt-get install gnuplot-nox, see "
