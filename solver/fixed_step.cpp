@@ -34,6 +34,8 @@ SolverStats simulate_fixed_step(const Dae& dae, const SolverOptions& o, const Ou
   // the rounding floor of a large beam, which the default 1e-13 is not
   projector.set_tolerance(std::max(1e-13, 1e-3 * o.rtol));
   std::vector<double> y_ahead(n), yp_ahead(n);
+  // Outputs as IDA's: the algebraic y and the differential y' solve F = 0 at the step's
+  // differential y; the algebraic y' by a forward difference over δ, as the initial values'.
   // The algebraic y of the last two outputs, to start the next projection from their linear
   // extrapolation (error O(dt_out²)) instead of the method's own algebraic values, which
   // generalized-α holds at its stage t_n + (1 − α_f)·h, an O(h) error: from those the simplified

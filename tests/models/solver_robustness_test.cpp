@@ -84,12 +84,18 @@ TEST(SolverRobustness, StepLoadedBeamsStartAtTightTolerances) {
   }
 }
 
+/// A per-unknown flag of the solver's numbering (Dae::derivative_level, Dae::leaf), looked up
+/// by name; fails the test if the reduction removed the unknown.
+bool solver_flag(const Dae& dae, const std::vector<bool>& flags, const std::string& v) {
+  const int i = dae.solver_index(dae.find(v));
+  EXPECT_GE(i, 0) << v << " should be left to the solver";
+  return i >= 0 && flags[i];
+}
+
 TEST(SolverRobustness, DerivativeLevelIsWhatDependsOnADerivative) {
   auto a = test::assemble_named("ForceXZTorqueXZ");
   auto level = [&](const std::string& v) {
-    const int i = a.dae.solver_index(a.dae.find(v));
-    EXPECT_GE(i, 0) << v << " should be left to the solver";
-    return i >= 0 && a.dae.derivative_level()[i];
+    return solver_flag(a.dae, a.dae.derivative_level(), v);
   };
   // poses and velocities follow from the states; accelerations and cut flows from their rates
   EXPECT_FALSE(level("beam.frame_b.r_0[2]"));
@@ -105,11 +111,7 @@ TEST(SolverRobustness, DerivativeLevelIsWhatDependsOnADerivative) {
 
 TEST(SolverRobustness, LeavesAreTheUnknownsNothingElseReads) {
   auto a = test::assemble_named("ForceXZTorqueXZ");
-  auto leaf = [&](const std::string& v) {
-    const int i = a.dae.solver_index(a.dae.find(v));
-    EXPECT_GE(i, 0) << v << " should be left to the solver";
-    return i >= 0 && a.dae.leaf()[i];
-  };
+  auto leaf = [&](const std::string& v) { return solver_flag(a.dae, a.dae.leaf(), v); };
   // outputs no equation but their own reads: the beam's energies, the loads' power, and the
   // tip's acceleration (the loads read the tip's pose and velocity, not its acceleration)
   EXPECT_TRUE(leaf("beam.E_el"));
