@@ -407,8 +407,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--set", ra.sets, "parameter NAME=VALUE (see `flexframe params MODEL`)");
   run_cmd->add_option("--max-steps", ra.max_steps, "steps allowed in the whole run (1000000)");
   run_cmd->add_option("--max-rows", ra.max_rows, "output rows allowed (10000000)");
-  run_cmd->add_flag("--no-reduce", ra.no_reduce,
-                    "integrate every unknown: no removal of constants and aliases (for comparing)");
+  run_cmd->add_flag(
+      "--no-reduce", ra.no_reduce,
+      "integrate every unknown: no removal of constants, aliases and assignments (for "
+      "comparing)");
   run_cmd->add_option("--vars", ra.vars,
                       "record only variables matching these patterns ('*' wildcard), e.g. "
                       "'rev.*' 'body.frame_a.r_0[*]'");
@@ -422,8 +424,9 @@ int main(int argc, char** argv) {
   structure_cmd->add_option("MODEL", model, "model name")->required();
   structure_cmd->add_option("--set", sets, "parameter NAME=VALUE");
   bool no_reduce = false;
-  structure_cmd->add_flag("--no-reduce", no_reduce,
-                          "show the system without the reduction (constants, aliases)");
+  structure_cmd->add_flag(
+      "--no-reduce", no_reduce,
+      "show the system without the reduction (constants, aliases, assignments)");
 
   StaticArgs sa;
   auto* static_cmd = app.add_subcommand("static", "static equilibrium: where does it settle");

@@ -249,7 +249,7 @@ Dae Assembler::run(Model& model, const std::string& model_name, const AssembleOp
   const graph::Incidence incidence = pattern(dae);
   const graph::IndexAnalysis analysis = check_structure(incidence, dae);
   classify(incidence, analysis, dae);
-  scatter(reduce(incidence, options.reduce, dae), dae);
+  scatter(reduce(incidence, analysis, options.reduce, dae), dae);
   outputs(model, dae);
   return dae;
 }
@@ -664,9 +664,87 @@ std::vector<double> solve_fixed_unknowns(const Component& c, const std::vector<d
 
 }  // namespace
 
-graph::Incidence Assembler::reduce(const graph::Incidence& incidence, bool enabled, Dae& dae) {
+namespace {
+
+/// Components whose equations may assign: small, and without dense rows, so that evaluating
+/// one again for its assignments costs little beside the beams the solver keeps.
+bool cheap(const Component& c) {
+  constexpr int kMaxLocals = 128;  // four frames and 8 internals
+  return c.dense_equations().empty() && c.n_local() <= kMaxLocals;
+}
+
+/// A deterministic scatter in [−0.5, 0.5] for background `b`, local `j`.
+double scatter_value(int b, int j) {
+  std::uint64_t x = static_cast<std::uint64_t>(b) * 0x9E3779B97F4A7C15ull +
+                    static_cast<std::uint64_t>(j + 1) * 0xBF58476D1CE4E5B9ull;
+  x ^= x >> 31;
+  x *= 0x94D049BB133111EBull;
+  x ^= x >> 29;
+  return static_cast<double>(x >> 11) / 9007199254740992.0 - 0.5;
+}
+
+/// For each candidate (local equation i, local variable j) of component c: the coefficient c_i
+/// when r_i = c_i·y_j + g(t, the other unknowns) with c_i a constant, else 0. Tested by AD at the
+/// start values (t = 0) and at two scattered backgrounds of y and y' of every local (±0.5 at
+/// t = 0.37 s, ±5 at t = 2.9 s), with y_j at 0 and at 1.5: the derivative must be the same
+/// nonzero number at all six points (to 1e-14 of itself, rounding). A component that throws or
+/// gives a non-finite derivative keeps its equations. This is a test, not a proof: a coefficient
+/// that changed only outside these points would be taken for constant; today's components'
+/// assigning equations are all linear in their unknown with coefficient ±1 or a mass.
+std::vector<double> constant_coefficients(const Component& c, const std::vector<double>& start,
+                                          const std::vector<bool>& differential,
+                                          const std::vector<std::pair<int, int>>& candidates) {
+  const int n = c.n_local(), m = c.n_equations();
+  const int count = static_cast<int>(candidates.size());
+  std::vector<double> coefficient(count, 0.0);
+  std::vector<bool> constant(count, true);
+  std::vector<Dual> y(n), yp(n), r(m);
+  ComponentScratch<Dual> scratch(c);
+  for (int first = 0; first < count; first += kChunk) {
+    const int last = std::min(count, first + kChunk);
+    for (int background = 0; background < 3; ++background)
+      for (double at : {0.0, 1.5}) {
+        // the start values; then scattered by ±0.5 at t = 0.37 s, and by ±5 at t = 2.9 s
+        const double spread = background == 2 ? 10.0 : 1.0;
+        const double t = background == 0 ? 0.0 : background == 1 ? 0.37 : 2.9;
+        for (int j = 0; j < n; ++j) {
+          y[j] = Dual(start[j] + (background > 0 ? spread * scatter_value(background, j) : 0.0));
+          yp[j] = Dual(differential[j] && background > 0 ? spread * scatter_value(background + 2, j)
+                                                         : 0.0);
+        }
+        for (int k = first; k < last; ++k) {
+          y[candidates[k].second] = Dual(at);
+          y[candidates[k].second].t.d[k - first] = 1.0;
+        }
+        for (int i = 0; i < m; ++i) r[i] = Dual(0.0);
+        try {
+          Eval<Dual> x(y.data(), yp.data(), t, scratch.get());
+          Residual<Dual> res(r.data());
+          c.residual(x, res);
+        } catch (const std::exception&) {
+          return std::vector<double>(count, 0.0);
+        }
+        for (int k = first; k < last; ++k) {
+          const double d = r[candidates[k].first].t.d[k - first];
+          if (background == 0 && at == 0.0)
+            coefficient[k] = d;
+          else if (!(std::abs(d - coefficient[k]) <= 1e-14 * std::abs(coefficient[k])))
+            constant[k] = false;
+        }
+      }
+  }
+  for (int k = 0; k < count; ++k)
+    if (!constant[k] || coefficient[k] == 0.0 || !std::isfinite(coefficient[k]))
+      coefficient[k] = 0.0;
+  return coefficient;
+}
+
+}  // namespace
+
+graph::Incidence Assembler::reduce(const graph::Incidence& incidence,
+                                   const graph::IndexAnalysis& analysis, bool enabled, Dae& dae) {
   const int n_full = dae.n_, n_eq_full = static_cast<int>(dae.eq_names_.size());
-  enum class Fate { kept, constant, alias };
+  enum class Fate { kept, constant, alias, assigned };
   std::vector<Fate> fate(n_full, Fate::kept);
   std::vector<double> value(n_full, 0.0);
   std::vector<int> representative(n_full, -1);
@@ -726,6 +804,113 @@ graph::Incidence Assembler::reduce(const graph::Incidence& incidence, bool enabl
       }
     }
   }
+  // what an unknown of the full system stands for after constants and aliases
+  auto effective = [&](int v) { return fate[v] == Fate::alias ? representative[v] : v; };
+
+  // assignments: a size-1 BLT block whose equation gives its algebraic unknown explicitly, with
+  // a constant coefficient (a load's cut flows f + T·F(t) = 0, a node's last flow, a power).
+  // Equations of cheap components and the sums of nodes of three or more frames; a beam's rows
+  // stay with the solver.
+  std::vector<int> assigns(n_eq_full, -1);  // equation -> the (effective) unknown it assigns
+  std::vector<double> coefficient(n_eq_full, 0.0);
+  std::vector<int> slot_of_eq(n_eq_full, -1), first_equation(dae.slots_.size());
+  for (std::size_t k = 0; k < dae.slots_.size(); ++k) {
+    first_equation[k] = dae.slots_[k].eq_offset;
+    for (int i = 0; i < dae.slots_[k].component->n_equations(); ++i)
+      slot_of_eq[dae.slots_[k].eq_offset + i] = static_cast<int>(k);
+  }
+  if (enabled) {
+    std::map<int, std::vector<std::pair<int, int>>> candidates;  // slot -> (local eq, local var)
+    std::vector<bool> taken(n_full, false);
+    for (const auto& block : analysis.blocks) {
+      if (block.size() != 1 || removed[block[0]]) continue;
+      const int e = block[0];
+      const int v = analysis.matching.row_to_col[e];
+      const int w = effective(v);
+      if (dae.differential_[v] || fate[w] != Fate::kept || taken[w]) continue;
+      if (slot_of_eq[e] < 0) {  // a node's sum: the flow is −Σ the others
+        taken[w] = true;
+        assigns[e] = w;
+        coefficient[e] = 1.0;
+        continue;
+      }
+      const Dae::Slot& slot = dae.slots_[slot_of_eq[e]];
+      if (!cheap(*slot.component)) continue;
+      int local = -1, uses = 0;  // the local variable, which must be the only one mapped to w
+      for (std::size_t j = 0; j < slot.global.size(); ++j)
+        if (effective(slot.global[j]) == w) {
+          ++uses;
+          if (slot.global[j] == v) local = static_cast<int>(j);
+        }
+      if (uses != 1 || local < 0) continue;
+      taken[w] = true;
+      candidates[slot_of_eq[e]].emplace_back(e - slot.eq_offset, local);
+    }
+    for (auto& [k, list] : candidates) {
+      const Dae::Slot& slot = dae.slots_[k];
+      std::vector<double> start(slot.global.size());
+      for (std::size_t j = 0; j < slot.global.size(); ++j) start[j] = dae.start_[slot.global[j]];
+      const std::vector<double> c =
+          constant_coefficients(*slot.component, start, slot.differential, list);
+      for (std::size_t m = 0; m < list.size(); ++m) {
+        if (c[m] == 0.0) continue;
+        const int e = slot.eq_offset + list[m].first;
+        const int v = slot.global[list[m].second];
+        assigns[e] = effective(v);
+        // r = c·v = c·(±w): the coefficient on the unknown that is assigned
+        coefficient[e] = fate[v] == Fate::alias ? -c[m] : c[m];
+      }
+    }
+  }
+  // order: by level (1 + the highest level of an assigned unknown the equation reads), then
+  // by equation, so that every assignment reads only earlier ones; BLT order gives the levels
+  // An assignment whose value depends on more than kMaxDepends of the solver's unknowns stays
+  // with the solver: every row that reads it would read them all (the fill of the
+  // elimination), and along a chain of joints the dependence grows with the chain (link k's
+  // orientation reads φ_1 … φ_k), which would make the Jacobian O(k²). Kept, it starts a new
+  // chain of assignments downstream.
+  constexpr std::size_t kMaxDepends = 16;
+  std::vector<int> level(n_full, -1);
+  std::vector<std::vector<int>> depends(n_full);  // of an assigned unknown: the kept it reads
+  std::vector<std::tuple<int, int>> order;        // (level, equation)
+  for (const auto& block : analysis.blocks) {
+    const int e = block[0];
+    if (block.size() != 1 || assigns[e] < 0) continue;
+    const int w = assigns[e];
+    int l = 0;
+    std::vector<int> d;
+    for (const auto& entry : incidence.equations[e]) {
+      const int u = effective(entry.variable);
+      if (u == w || fate[u] == Fate::constant) continue;
+      if (level[u] >= 0) {  // an assigned unknown, placed earlier
+        l = std::max(l, level[u] + 1);
+        d.insert(d.end(), depends[u].begin(), depends[u].end());
+      } else {
+        d.push_back(u);
+      }
+    }
+    std::sort(d.begin(), d.end());
+    d.erase(std::unique(d.begin(), d.end()), d.end());
+    if (d.size() > kMaxDepends) {
+      assigns[e] = -1;
+      continue;
+    }
+    depends[w].swap(d);
+    level[w] = l;
+    order.emplace_back(l, e);
+  }
+  std::sort(order.begin(), order.end());
+  const int n_assigned = static_cast<int>(order.size());
+  std::vector<int> assigned_id(n_full, -1), assigning_id(n_eq_full, -1);
+  for (int a = 0; a < n_assigned; ++a) {
+    const int e = std::get<1>(order[a]);
+    assigning_id[e] = a;
+    assigned_id[assigns[e]] = a;
+    fate[assigns[e]] = Fate::assigned;
+    removed[e] = true;  // from the solver's equations
+  }
+  report.assignments = n_assigned;
+  dae.n_assigned_ = n_assigned;
 
   // the solver's numbering: kept unknowns and equations in their full order
   std::vector<int> col(n_full, -1), row(n_eq_full, -1);
@@ -742,12 +927,22 @@ graph::Incidence Assembler::reduce(const graph::Incidence& incidence, bool enabl
   if (n != n_eq)
     throw std::logic_error("Assembler::reduce: " + std::to_string(n) + " unknowns left for " +
                            std::to_string(n_eq) + " equations");
+  // rows and columns of the extended Jacobian: the solver's, then the assignments'
+  std::vector<int> ext_row(row);
+  for (int e = 0; e < n_eq_full; ++e)
+    if (assigning_id[e] >= 0) ext_row[e] = n_eq + assigning_id[e];
   dae.subst_.assign(n_full, {});
   for (int v = 0; v < n_full; ++v) {
-    if (fate[v] == Fate::kept) dae.subst_[v] = {col[v], 1.0, 0.0};
-    if (fate[v] == Fate::constant) dae.subst_[v] = {-1, 1.0, value[v]};
-    if (fate[v] == Fate::alias) dae.subst_[v] = {col[representative[v]], -1.0, 0.0};
+    const int w = effective(v);
+    const double sign = fate[v] == Fate::alias ? -1.0 : 1.0;
+    if (fate[w] == Fate::kept) dae.subst_[v] = {col[w], sign, 0.0, -1};
+    if (fate[w] == Fate::constant) dae.subst_[v] = {-1, 1.0, value[w], -1};
+    if (fate[w] == Fate::assigned) dae.subst_[v] = {-1, sign, 0.0, assigned_id[w]};
   }
+  auto ext_col = [&](int v) {
+    const Dae::Substitution& s = dae.subst_[v];
+    return s.col >= 0 ? s.col : s.assigned >= 0 ? n + s.assigned : -1;
+  };
 
   dae.full_names_ = dae.var_names_;
   auto keep = [&](auto& full, const std::vector<int>& index, int count) {
@@ -762,16 +957,15 @@ graph::Incidence Assembler::reduce(const graph::Incidence& incidence, bool enabl
   keep(dae.differential_, col, n);
   keep(dae.derivative_level_, col, n);
 
-  graph::Incidence reduced;
-  reduced.n_variables = n;
-  reduced.n_equations = n_eq;
-  reduced.differential = dae.differential_;
-  reduced.equations.resize(n_eq);
+  graph::Incidence extended;
+  extended.n_variables = n + n_assigned;
+  extended.n_equations = n_eq + n_assigned;
+  extended.equations.resize(n_eq + n_assigned);
   for (int e = 0; e < n_eq_full; ++e) {
-    if (row[e] < 0) continue;
+    if (ext_row[e] < 0) continue;
     for (const auto& entry : incidence.equations[e]) {
-      const Dae::Substitution& sub = dae.subst_[entry.variable];
-      if (sub.col >= 0) reduced.equations[row[e]].push_back({sub.col, entry.on_derivative});
+      const int c = ext_col(entry.variable);
+      if (c >= 0) extended.equations[ext_row[e]].push_back({c, entry.on_derivative});
     }
   }
   keep(dae.eq_names_, row, n_eq);
@@ -783,49 +977,108 @@ graph::Incidence Assembler::reduce(const graph::Incidence& incidence, bool enabl
     for (std::size_t j = 0; j < slot.global.size(); ++j)
       slot.gather[j] = dae.subst_[slot.global[j]];
     slot.row.resize(m);
-    bool all_kept = true;
+    bool all_solver = true;
     for (int i = 0; i < m; ++i) {
-      slot.row[i] = row[slot.eq_offset + i];
-      all_kept = all_kept && slot.row[i] >= 0;
+      slot.row[i] = ext_row[slot.eq_offset + i];
+      all_solver = all_solver && row[slot.eq_offset + i] >= 0;
     }
     std::vector<Dae::JacEntry> entries;
     for (const Dae::JacEntry& e : slot.jac)
-      if (slot.row[e.local_eq] >= 0 && slot.gather[e.local_var].col >= 0) entries.push_back(e);
+      if (slot.row[e.local_eq] >= 0 && ext_col(slot.global[e.local_var]) >= 0) entries.push_back(e);
     slot.jac.swap(entries);
-    slot.eq_offset = !all_kept ? -1 : m > 0 ? slot.row[0] : 0;
-    slot.active = std::any_of(slot.row.begin(), slot.row.end(), [](int r) { return r >= 0; });
+    slot.eq_offset = !all_solver ? -1 : m > 0 ? slot.row[0] : 0;
+    slot.active =
+        std::any_of(slot.row.begin(), slot.row.end(), [n_eq](int r) { return r >= 0 && r < n_eq; });
+    slot.in_jacobian = std::any_of(slot.row.begin(), slot.row.end(), [](int r) { return r >= 0; });
   }
-  std::vector<Dae::ConnectionSum> sums;
-  for (Dae::ConnectionSum& sum : dae.sums_) {
-    if (row[sum.eq_offset] < 0) continue;
-    sum.eq_offset = row[sum.eq_offset];
-    for (int& first : sum.flows) {
-      for (int k = 0; k < 6; ++k)  // the residual reads a frame's 6 flows as one run
-        if (col[first + k] != col[first] + k || col[first] < 0)
-          throw std::logic_error("Assembler::reduce: a kept connection sum lost a flow");
-      first = col[first];
+  dae.sum_rows_.clear();
+  std::vector<int> sum_row_of(n_eq_full, -1);
+  for (const Dae::ConnectionSum& sum : dae.sums_)
+    for (int k = 0; k < 6; ++k) {
+      const int e = sum.eq_offset + k;
+      if (ext_row[e] < 0) continue;
+      Dae::SumRow r;
+      r.row = ext_row[e];
+      r.assigned = assigning_id[e];
+      for (int first : sum.flows) r.terms.push_back(dae.subst_[first + k]);
+      sum_row_of[e] = static_cast<int>(dae.sum_rows_.size());
+      dae.sum_rows_.push_back(std::move(r));
     }
-    sums.push_back(std::move(sum));
+  dae.groups_.clear();
+  for (int a = 0; a < n_assigned; ++a) {
+    const int e = std::get<1>(order[a]);
+    const int k = slot_of_eq[e];
+    if (k < 0) {
+      Dae::AssignGroup g;
+      g.sum_row = sum_row_of[e];
+      dae.groups_.push_back(std::move(g));
+      continue;
+    }
+    const Dae::Slot& slot = dae.slots_[k];
+    // one group per component and level: a group reads none of its members
+    if (dae.groups_.empty() || dae.groups_.back().slot != k ||
+        std::get<0>(order[a - 1]) != std::get<0>(order[a]))
+      dae.groups_.push_back({k, -1, {}});
+    int local = -1;
+    for (std::size_t j = 0; j < slot.global.size(); ++j)
+      if (effective(slot.global[j]) == assigns[e]) local = static_cast<int>(j);
+    dae.groups_.back().members.push_back({e - first_equation[k], local, a, coefficient[e]});
   }
-  dae.sums_.swap(sums);
   dae.n_ = n;
   report.unknowns = n;
   report.equations = n_eq;
-  return reduced;
+  return extended;
 }
 
-void Assembler::scatter(const graph::Incidence& incidence, Dae& dae) {
-  const int n_var = dae.n_, n_eq = static_cast<int>(dae.eq_names_.size());
+void Assembler::scatter(const graph::Incidence& extended, Dae& dae) {
+  const int n = dae.n_, n_assigned = dae.n_assigned_;
+  const int n_ext = n + n_assigned;
   StructureReport& report = dae.report_;
-  std::vector<std::vector<int>> rows_of(n_var);
-  for (int e = 0; e < n_eq; ++e)
-    for (const auto& entry : incidence.equations[e]) rows_of[entry.variable].push_back(e);
-  dae.col_start_.assign(n_var + 1, 0);
-  dae.leaf_.assign(n_var, false);
-  for (int v = 0; v < n_var; ++v) {
-    auto& rows = rows_of[v];
-    std::sort(rows.begin(), rows.end());
-    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  // the extended pattern by rows, each row's columns sorted and unique
+  std::vector<std::vector<int>> cols_of(n_ext);
+  for (int r = 0; r < n_ext; ++r) {
+    for (const auto& entry : extended.equations[r]) cols_of[r].push_back(entry.variable);
+    std::sort(cols_of[r].begin(), cols_of[r].end());
+    cols_of[r].erase(std::unique(cols_of[r].begin(), cols_of[r].end()), cols_of[r].end());
+  }
+  // dv's pattern, in assignment order: an assigned unknown depends on the solver's columns its
+  // equation reads and on those of the assigned unknowns it reads, all earlier
+  std::vector<std::vector<int>> depends(n_assigned);
+  for (int a = 0; a < n_assigned; ++a) {
+    std::vector<int>& d = depends[a];
+    for (int c : cols_of[n + a]) {
+      if (c < n) {
+        d.push_back(c);
+        continue;
+      }
+      const int u = c - n;
+      if (u == a) continue;
+      if (u > a) throw std::logic_error("Assembler::scatter: an assignment reads a later one");
+      d.insert(d.end(), depends[u].begin(), depends[u].end());
+    }
+    std::sort(d.begin(), d.end());
+    d.erase(std::unique(d.begin(), d.end()), d.end());
+  }
+  // the solver's pattern: its rows' own columns and, through each assigned unknown they read,
+  // that unknown's columns (the fill of the elimination)
+  std::vector<std::vector<int>> rows_of(n);
+  for (int r = 0; r < n; ++r) {
+    std::vector<int> row;
+    for (int c : cols_of[r]) {
+      if (c < n)
+        row.push_back(c);
+      else
+        row.insert(row.end(), depends[c - n].begin(), depends[c - n].end());
+    }
+    std::sort(row.begin(), row.end());
+    row.erase(std::unique(row.begin(), row.end()), row.end());
+    for (int c : row) rows_of[c].push_back(r);  // rows come in order: each column's sorted
+  }
+  dae.col_start_.assign(n + 1, 0);
+  dae.row_index_.clear();
+  dae.leaf_.assign(n, false);
+  for (int v = 0; v < n; ++v) {
+    const auto& rows = rows_of[v];
     dae.leaf_[v] = !dae.differential_[v] && rows.size() == 1;
     dae.col_start_[v + 1] = dae.col_start_[v] + static_cast<int>(rows.size());
     dae.row_index_.insert(dae.row_index_.end(), rows.begin(), rows.end());
@@ -833,12 +1086,41 @@ void Assembler::scatter(const graph::Incidence& incidence, Dae& dae) {
   auto position = [&](int row, int col) {
     auto first = dae.row_index_.begin() + dae.col_start_[col];
     auto last = dae.row_index_.begin() + dae.col_start_[col + 1];
-    return static_cast<int>(std::lower_bound(first, last, row) - dae.row_index_.begin());
+    const auto it = std::lower_bound(first, last, row);
+    if (it == last || *it != row)
+      throw std::logic_error("Assembler::scatter: entry not in pattern");
+    return static_cast<int>(it - dae.row_index_.begin());
+  };
+  // the extended Jacobian's CSC, when there is something to eliminate; else the solver's own
+  std::vector<int> ext_start, ext_rows;
+  if (n_assigned > 0) {
+    std::vector<std::vector<int>> ext_rows_of(n_ext);
+    for (int r = 0; r < n_ext; ++r)
+      for (int c : cols_of[r]) ext_rows_of[c].push_back(r);
+    ext_start.assign(n_ext + 1, 0);
+    for (int c = 0; c < n_ext; ++c) {
+      ext_start[c + 1] = ext_start[c] + static_cast<int>(ext_rows_of[c].size());
+      ext_rows.insert(ext_rows.end(), ext_rows_of[c].begin(), ext_rows_of[c].end());
+    }
+  }
+  auto ext_position = [&](int row, int col) {
+    if (n_assigned == 0) return position(row, col);
+    auto first = ext_rows.begin() + ext_start[col];
+    auto last = ext_rows.begin() + ext_start[col + 1];
+    const auto it = std::lower_bound(first, last, row);
+    if (it == last || *it != row)
+      throw std::logic_error("Assembler::scatter: entry not in the extended pattern");
+    return static_cast<int>(it - ext_rows.begin());
+  };
+  auto ext_col = [&](const Dae::Substitution& g) {
+    if (g.col < 0 && g.assigned < 0)
+      throw std::logic_error("Assembler::scatter: a Jacobian entry on a constant");
+    return g.col >= 0 ? g.col : n + g.assigned;
   };
   for (Dae::Slot& slot : dae.slots_) {
     for (auto& e : slot.jac) {
       const Dae::Substitution& g = slot.gather[e.local_var];
-      e.pos = position(slot.row[e.local_eq], g.col);
+      e.pos = ext_position(slot.row[e.local_eq], ext_col(g));
       e.scale = g.scale;
     }
     split_dense_rows(slot);
@@ -848,9 +1130,56 @@ void Assembler::scatter(const graph::Incidence& incidence, Dae& dae) {
     report.jacobian_passes += (slot.n_colors + kChunk - 1) / kChunk;
     report.dense_rows += slot.n_dense;
   }
-  for (Dae::ConnectionSum& sum : dae.sums_)
-    for (int k = 0; k < 6; ++k)
-      for (int first : sum.flows) sum.pos.push_back(position(sum.eq_offset + k, first + k));
+  for (Dae::SumRow& sum : dae.sum_rows_) {
+    sum.pos.clear();
+    for (const Dae::Substitution& term : sum.terms)
+      sum.pos.push_back(ext_position(sum.row, ext_col(term)));
+  }
+
+  // the elimination program: J = A + B·dv with dv = −D⁻¹·C (Dae::eliminate)
+  Dae::Elimination& el = dae.elimination_;
+  el = {};
+  if (n_assigned == 0) return;
+  el.n_ext = static_cast<int>(ext_rows.size());
+  el.dv_start.assign(n_assigned + 1, 0);
+  for (int a = 0; a < n_assigned; ++a)
+    el.dv_start[a + 1] = el.dv_start[a] + static_cast<int>(depends[a].size());
+  auto dv_index = [&](int a, int c) {  // index in dv of column c of assigned unknown a's row
+    const auto it = std::lower_bound(depends[a].begin(), depends[a].end(), c);
+    return el.dv_start[a] + static_cast<int>(it - depends[a].begin());
+  };
+  for (int r = 0; r < n; ++r)
+    for (int c : cols_of[r]) {
+      if (c < n) {
+        el.copy.emplace_back(ext_position(r, c), position(r, c));
+        continue;
+      }
+      const int u = c - n;
+      for (std::size_t k = 0; k < depends[u].size(); ++k)
+        el.b_ops.push_back(
+            {ext_position(r, c), el.dv_start[u] + static_cast<int>(k), position(r, depends[u][k])});
+    }
+  el.c_start.assign(n_assigned + 1, 0);
+  el.d_start.assign(n_assigned + 1, 0);
+  el.pivot.assign(n_assigned, -1);
+  for (int a = 0; a < n_assigned; ++a) {
+    for (int c : cols_of[n + a]) {
+      const int p = ext_position(n + a, c);
+      if (c < n) {
+        el.c_ops.emplace_back(p, dv_index(a, c));
+      } else if (c - n == a) {
+        el.pivot[a] = p;
+      } else {
+        const int u = c - n;
+        for (std::size_t k = 0; k < depends[u].size(); ++k)
+          el.d_ops.push_back({p, el.dv_start[u] + static_cast<int>(k), dv_index(a, depends[u][k])});
+      }
+    }
+    if (el.pivot[a] < 0)
+      throw std::logic_error("Assembler::scatter: an assigning equation does not read its unknown");
+    el.c_start[a + 1] = static_cast<int>(el.c_ops.size());
+    el.d_start[a + 1] = static_cast<int>(el.d_ops.size());
+  }
 }
 
 void Assembler::outputs(const Model& model, Dae& dae) {

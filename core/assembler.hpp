@@ -12,9 +12,11 @@
 //   reduce           removes what needs no solving: the unknowns a time-invariant component
 //                    fixes alone (a source's potentials: constants, solved once here), the flows
 //                    of one-frame nodes (zero) and of two-frame nodes (f_b = −f_a, aliases), with
-//                    the equations that gave them; the solvers work on the rest, and
+//                    the equations that gave them, and the explicit assignments of size-1 BLT
+//                    blocks (computed before every evaluation); the solvers work on the rest, and
 //                    Dae::expand() gives the full vector back for outputs;
-//   scatter          the CSC pattern, per-component scatter positions, dense rows, colouring;
+//   scatter          the CSC pattern, per-component scatter positions, dense rows, colouring, and
+//                    the elimination of the assigned unknowns from the Jacobian;
 //   outputs          the recorded names (every frame's potentials and flows, every internal).
 // Each stage reads the results of the earlier ones (Topology, the roots, the Dae's index,
 // graph::Incidence, graph::IndexAnalysis) and fills its part of the Dae.
@@ -57,9 +59,14 @@ class Assembler {
   static graph::IndexAnalysis check_structure(const graph::Incidence& incidence, Dae& dae);
   static void classify(const graph::Incidence& incidence, const graph::IndexAnalysis& analysis,
                        Dae& dae);
-  /// Returns the incidence of the solver's equations on the solver's unknowns.
-  static graph::Incidence reduce(const graph::Incidence& incidence, bool enabled, Dae& dae);
-  static void scatter(const graph::Incidence& incidence, Dae& dae);
+  /// Returns the incidence of the extended system: the solver's equations and unknowns, then
+  /// the assigning equations and the assigned unknowns (Dae::Slot).
+  static graph::Incidence reduce(const graph::Incidence& incidence,
+                                 const graph::IndexAnalysis& analysis, bool enabled, Dae& dae);
+  /// The solver's CSC pattern (with the fill of the assigned unknowns' elimination), the
+  /// extended one, every component's scatter positions, dense rows and colouring, and the
+  /// elimination program.
+  static void scatter(const graph::Incidence& extended, Dae& dae);
   static void outputs(const Model& model, Dae& dae);
 
   static void colour_columns(Dae::Slot& slot);

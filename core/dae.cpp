@@ -21,6 +21,12 @@ Dae::Workspace Dae::make_workspace() const {
   ws.scratch.resize(max_scratch_.scalars);
   ws.scratch_dual.resize(max_scratch_.scalars);
   ws.scratch_doubles.resize(max_scratch_.doubles);
+  ws.assigned.resize(n_assigned_);
+  ws.ext.resize(elimination_.n_ext);
+  ws.dv.resize(elimination_.dv_start.empty() ? 0 : elimination_.dv_start.back());
+  ws.zeros.assign(n_, 0.0);
+  ws.y_ahead.resize(n_);
+  ws.assigned_ahead.resize(n_assigned_);
   return ws;
 }
 
@@ -77,12 +83,39 @@ const Component* Dae::equation_owner(int i) const {
   return eq_owner_.at(i);
 }
 
-void Dae::expand(const double* y, const double* yp, double* y_full, double* yp_full) const {
+namespace {
+
+/// The value of a full unknown from the solver's y and the assigned values.
+template <class Substitution>
+inline double value_of(const Substitution& s, const double* y, const double* assigned) {
+  return s.col >= 0        ? s.scale * y[s.col]
+         : s.assigned >= 0 ? s.scale * assigned[s.assigned]
+                           : s.value;
+}
+
+}  // namespace
+
+void Dae::expand(double t, const double* y, const double* yp, double* y_full, double* yp_full,
+                 Workspace& ws) const {
+  if (!yp) yp = ws.zeros.data();
+  // y' of an assigned unknown: its rate along the motion, (v(t + δ, y + δ·y') − v(t, y))/δ with
+  // y' held, as fixed_step.cpp does for the algebraic unknowns
+  const double delta = 1e-7 * std::max(1.0, std::abs(t));
+  if (yp_full && n_assigned_ > 0) {
+    for (int i = 0; i < n_; ++i) ws.y_ahead[i] = y[i] + delta * yp[i];
+    assign(t + delta, ws.y_ahead.data(), yp, ws);
+    ws.assigned_ahead = ws.assigned;
+  }
+  assign(t, y, yp, ws);
   const int n = full_size();
   for (int v = 0; v < n; ++v) {
     const Substitution& s = subst_[v];
-    y_full[v] = s.col >= 0 ? s.scale * y[s.col] : s.value;
-    if (yp_full) yp_full[v] = s.col >= 0 ? s.scale * yp[s.col] : 0.0;
+    y_full[v] = value_of(s, y, ws.assigned.data());
+    if (!yp_full) continue;
+    yp_full[v] = s.col >= 0 ? s.scale * yp[s.col]
+                 : s.assigned >= 0
+                     ? s.scale * (ws.assigned_ahead[s.assigned] - ws.assigned[s.assigned]) / delta
+                     : 0.0;
   }
 }
 
@@ -97,42 +130,66 @@ int Dae::solver_index(int v) const {
 
 namespace {
 
-/// The component's local y and y' from the solver's (s.gather). A removed unknown is never
-/// differential, so its y' is zero.
+/// The component's local y and y' from the solver's (s.gather) and the assigned values. A
+/// removed or assigned unknown is never differential, so its y' is zero.
 template <class Slot, class S>
-void gather(const Slot& s, const double* y, const double* yp, S* y_local, S* yp_local) {
+void gather(const Slot& s, const double* y, const double* yp, const double* assigned, S* y_local,
+            S* yp_local) {
   const int n = static_cast<int>(s.gather.size());
   for (int j = 0; j < n; ++j) {
-    const auto& g = s.gather[j];
-    y_local[j] = S(g.col >= 0 ? g.scale * y[g.col] : g.value);
-    yp_local[j] = S(s.differential[j] ? yp[g.col] : 0.0);
+    y_local[j] = S(value_of(s.gather[j], y, assigned));
+    yp_local[j] = S(s.differential[j] ? yp[s.gather[j].col] : 0.0);
   }
 }
 
 }  // namespace
 
+void Dae::assign(double t, const double* y, const double* yp, Workspace& ws) const {
+  // a group gathers its component's later assigned unknowns too, which its members do not read;
+  // zeroed, so that no value depends on the calls before
+  std::fill(ws.assigned.begin(), ws.assigned.end(), 0.0);
+  for (const AssignGroup& g : groups_) {
+    if (g.slot < 0) {  // a node's sum: the assigned flow is −Σ the others
+      const SumRow& sum = sum_rows_[g.sum_row];
+      double others = 0.0;
+      for (const Substitution& term : sum.terms)
+        if (term.assigned != sum.assigned) others += value_of(term, y, ws.assigned.data());
+      ws.assigned[sum.assigned] = 0.0 - others;  // +0 for a load-free node, not −0
+      continue;
+    }
+    const Slot& s = slots_[g.slot];
+    gather(s, y, yp, ws.assigned.data(), ws.y.data(), ws.yp.data());
+    for (const AssignGroup::Member& m : g.members) ws.y[m.local_var] = 0.0;
+    Eval<double> x(ws.y.data(), ws.yp.data(), t, scratch_of(ws.scratch, ws.scratch_doubles));
+    Residual<double> res(ws.r.data());
+    s.component->residual(x, res);
+    for (const AssignGroup::Member& m : g.members)
+      ws.assigned[m.assigned] = 0.0 - ws.r[m.local_eq] / m.coefficient;  // +0, not −0
+  }
+}
+
 void Dae::residual(double t, const double* y, const double* yp, double* r, Workspace& ws) const {
+  assign(t, y, yp, ws);
   for (const Slot& s : slots_) {
     if (!s.active) continue;
-    gather(s, y, yp, ws.y.data(), ws.yp.data());
+    gather(s, y, yp, ws.assigned.data(), ws.y.data(), ws.yp.data());
     Eval<double> x(ws.y.data(), ws.yp.data(), t, scratch_of(ws.scratch, ws.scratch_doubles));
     if (s.eq_offset >= 0) {
       Residual<double> res(r + s.eq_offset);
       s.component->residual(x, res);
-    } else {  // some equations were removed: place the others
+    } else {  // some equations were removed or assign: place the others
       Residual<double> res(ws.r.data());
       s.component->residual(x, res);
       for (std::size_t i = 0; i < s.row.size(); ++i)
-        if (s.row[i] >= 0) r[s.row[i]] = ws.r[i];
+        if (s.row[i] >= 0 && s.row[i] < n_) r[s.row[i]] = ws.r[i];
     }
   }
   // connection sets: Σ f = 0, Σ t = 0 over the frames of the set
-  for (const ConnectionSum& c : sums_) {
-    for (int k = 0; k < 6; ++k) {
-      double sum = 0.0;
-      for (int first : c.flows) sum += y[first + k];
-      r[c.eq_offset + k] = sum;
-    }
+  for (const SumRow& sum : sum_rows_) {
+    if (sum.assigned >= 0) continue;
+    double total = 0.0;
+    for (const Substitution& term : sum.terms) total += value_of(term, y, ws.assigned.data());
+    r[sum.row] = total;
   }
 }
 
@@ -154,12 +211,16 @@ void Dae::check_solution(const double* y, Workspace& ws,
 
 void Dae::jacobian(double t, double cj, const double* y, const double* yp, double* values,
                    Workspace& ws) const {
-  std::fill(values, values + nnz(), 0.0);
+  // with assigned unknowns, the components' derivatives go into the extended Jacobian first
+  const bool eliminating = n_assigned_ > 0;
+  double* const out = eliminating ? ws.ext.data() : values;
+  if (eliminating) assign(t, y, yp, ws);
+  std::fill(out, out + (eliminating ? elimination_.n_ext : nnz()), 0.0);
   for (const Slot& s : slots_) {
-    if (!s.active) continue;
+    if (!s.in_jacobian) continue;
     const int n = static_cast<int>(s.global.size());
     const int m = s.component->n_equations();
-    gather(s, y, yp, ws.dy.data(), ws.dyp.data());
+    gather(s, y, yp, ws.assigned.data(), ws.dy.data(), ws.dyp.data());
     // Column j of dF/dy + cj·dF/dy' is the derivative along y_j += ε, y'_j += cj·ε; columns of
     // one colour share a direction, each equation sees at most one of them.
     auto entry = s.jac.begin();
@@ -176,14 +237,14 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
       for (int i = 0; i < m; ++i) ws.dr[i] = Dual(0.0);
       s.component->residual(x, res);
       for (; entry != s.jac.end() && entry->color < c1; ++entry)
-        values[entry->pos] += entry->scale * ws.dr[entry->local_eq].t.d[entry->color - c0];
+        out[entry->pos] += entry->scale * ws.dr[entry->local_eq].t.d[entry->color - c0];
       for (auto it = first_seed; it != seed; ++it) {
         ws.dy[it->second].t.d[it->first - c0] = 0.0;
         ws.dyp[it->second].t.d[it->first - c0] = 0.0;
       }
     }
     if (s.n_dense > 0) {  // the rows the colouring left out
-      gather(s, y, yp, ws.y.data(), ws.yp.data());
+      gather(s, y, yp, ws.assigned.data(), ws.y.data(), ws.yp.data());
       const std::size_t size = static_cast<std::size_t>(s.n_dense) * n;
       std::fill(ws.dense_dy.begin(), ws.dense_dy.begin() + size, 0.0);
       std::fill(ws.dense_dyp.begin(), ws.dense_dyp.begin() + size, 0.0);
@@ -191,13 +252,36 @@ void Dae::jacobian(double t, double cj, const double* y, const double* yp, doubl
       s.component->dense_jacobian(x, ws.dense_dy.data(), ws.dense_dyp.data());
       for (const DenseEntry& e : s.dense_jac) {
         const std::size_t k = static_cast<std::size_t>(e.row) * n + e.local_var;
-        values[e.pos] +=
+        out[e.pos] +=
             e.scale * (ws.dense_dy[k] + (s.differential[e.local_var] ? cj * ws.dense_dyp[k] : 0.0));
       }
     }
   }
-  for (const ConnectionSum& c : sums_)
-    for (int p : c.pos) values[p] = 1.0;
+  for (const SumRow& sum : sum_rows_)
+    for (std::size_t j = 0; j < sum.terms.size(); ++j) out[sum.pos[j]] += sum.terms[j].scale;
+  if (eliminating) eliminate(values, ws);
+}
+
+void Dae::eliminate(double* values, Workspace& ws) const {
+  // J = A − B·D⁻¹·C: the rows of dv = −D⁻¹·C in assignment order (D is lower triangular in
+  // it: an assigning equation reads only earlier assigned unknowns), then J = A + B·dv
+  const Elimination& e = elimination_;
+  const double* ext = ws.ext.data();
+  double* dv = ws.dv.data();
+  std::fill(values, values + nnz(), 0.0);
+  for (auto [p, q] : e.copy) values[q] = ext[p];
+  for (int a = 0; a < n_assigned_; ++a) {
+    std::fill(dv + e.dv_start[a], dv + e.dv_start[a + 1], 0.0);
+    for (int k = e.c_start[a]; k < e.c_start[a + 1]; ++k)
+      dv[e.c_ops[k].second] -= ext[e.c_ops[k].first];
+    for (int k = e.d_start[a]; k < e.d_start[a + 1]; ++k) {
+      const Elimination::Fma& op = e.d_ops[k];
+      dv[op.d] -= ext[op.p] * dv[op.s];
+    }
+    const double inverse = 1.0 / ext[e.pivot[a]];
+    for (int k = e.dv_start[a]; k < e.dv_start[a + 1]; ++k) dv[k] *= inverse;
+  }
+  for (const Elimination::Fma& op : e.b_ops) values[op.d] += ext[op.p] * dv[op.s];
 }
 
 std::string StructureReport::to_text() const {
@@ -211,7 +295,7 @@ std::string StructureReport::to_text() const {
   if (reduction.enabled)
     s << "for the solver: " << reduction.unknowns << " unknowns, " << reduction.equations
       << " equations (removed: " << reduction.constants << " constants, " << reduction.aliases
-      << " aliases)\n";
+      << " aliases, " << reduction.assignments << " assignments)\n";
   else
     s << "for the solver: " << reduction.unknowns << " unknowns (reduction off)\n";
   s << "states:";

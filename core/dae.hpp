@@ -36,6 +36,9 @@ struct StructureReport {
     int unknowns = 0, equations = 0;  ///< left for the solvers
     int constants = 0;  ///< unknowns fixed for the whole run (a source's potentials, open flows)
     int aliases = 0;    ///< flows of two-frame nodes, f_b = −f_a
+    /// unknowns a size-1 BLT block gives explicitly (a load's cut flows, a node's last flow,
+    /// a power), computed by assignment before every evaluation
+    int assignments = 0;
   } reduction;
   std::string to_text() const;
 };
@@ -52,6 +55,11 @@ class Dae {
     std::vector<double> scratch;              ///< components' scalars, double evaluations
     std::vector<Dual> scratch_dual;           ///< components' scalars, Dual evaluations
     std::vector<double> scratch_doubles;      ///< components' doubles besides the scalars
+    std::vector<double> assigned;             ///< the values of the assigned unknowns (reduction)
+    std::vector<double> ext;    ///< the Jacobian before the assigned unknowns are eliminated
+    std::vector<double> dv;     ///< their derivatives d(assigned)/d(solver's y)
+    std::vector<double> zeros;  ///< a y' of zeros, size(): static states
+    std::vector<double> y_ahead, assigned_ahead;  ///< expand()'s y' of the assigned unknowns
   };
 
   /// Unknowns the solvers work on: the model's, less those the assembler's reduction removed
@@ -64,10 +72,14 @@ class Dae {
   /// expand() and restrict() convert.
   int full_size() const { return static_cast<int>(subst_.size()); }
   const std::vector<std::string>& full_variable_names() const { return full_names_; }
-  /// The full y and y' (full_size() each) of the solver's y and y' (size() each): a removed
-  /// constant takes its value (and y' = 0), an alias ±its representative. yp and yp_full may both
-  /// be null.
-  void expand(const double* y, const double* yp, double* y_full, double* yp_full) const;
+  /// The full y and y' (full_size() each) at time t of the solver's y and y' (size() each): a
+  /// removed constant takes its value (and y' = 0), an alias ±its representative, an assigned
+  /// unknown the value its equation gives. An assigned unknown's y' is its rate along the
+  /// motion with the solver's y' held, by a forward difference: for one at derivative level (it
+  /// reads some y') the y'' term is missing, as for the algebraic y' IDA interpolates. yp null
+  /// means y' = 0 (a static state); yp_full may be null.
+  void expand(double t, const double* y, const double* yp, double* y_full, double* yp_full,
+              Workspace& ws) const;
   /// The solver's y (size()) from a full one: the unknowns the reduction kept.
   void restrict(const double* y_full, double* y) const;
   /// The solver's index of full unknown v, or -1 when the reduction removed it.
@@ -127,11 +139,13 @@ class Dae {
 
  private:
   friend class Assembler;
-  /// How a full unknown follows from the solver's y: scale·y[col], or `value` when col < 0.
+  /// How a full unknown follows from the solver's y: scale·y[col]; when col < 0 the assigned
+  /// value Workspace::assigned[assigned]; when both are < 0 the constant `value`.
   struct Substitution {
     int col = -1;
     double scale = 1.0;
     double value = 0.0;
+    int assigned = -1;
   };
   struct JacEntry {
     int local_eq, local_var, color, pos;
@@ -142,16 +156,22 @@ class Dae {
     int local_var, pos;
     double scale = 1.0;
   };
+  /// Columns of the extended Jacobian (Workspace::ext) are the solver's unknowns, then the
+  /// assigned ones (size() + a); its rows the solver's equations, then the assigning ones.
   struct Slot {
     const Component* component;
     std::vector<int> global;           ///< local variable -> full variable
     std::vector<Substitution> gather;  ///< local variable -> its value from the solver's y
     std::vector<bool> differential;
     /// First equation in the full numbering until the reduction, then in the solver's; -1 when
-    /// the reduction removed some of the component's equations (then `row` places each).
+    /// the reduction removed or assigned some of the component's equations (then `row` places
+    /// each).
     int eq_offset = 0;
-    std::vector<int> row;  ///< local equation -> solver equation, or -1 (removed)
-    bool active = true;    ///< false when the reduction removed all its equations: not evaluated
+    /// local equation -> row of the extended Jacobian (a solver equation when < size(), an
+    /// assigning one above), or -1 (removed)
+    std::vector<int> row;
+    bool active = true;       ///< false when no equation of it is the solver's: no residual pass
+    bool in_jacobian = true;  ///< false when no equation of it is left or assigning
     /// Structurally orthogonal columns (no equation uses two of them) share a colour and so one
     /// AD direction: the Jacobian takes ceil(n_colors / kChunk) evaluations, not n_local / kChunk.
     std::vector<std::pair<int, int>> seeds;  ///< (colour, local variable), sorted by colour
@@ -162,18 +182,62 @@ class Dae {
     std::vector<DenseEntry> dense_jac;
     int n_dense = 0;
   };
+  /// A node's 6 sums in the full numbering (index and pattern stages).
   struct ConnectionSum {
     std::vector<int> flows;  ///< first flow variable (f[1]) of each frame of the set
     int eq_offset = 0;
-    std::vector<int> pos;  ///< CSC position of each (equation k, frame j): 6 per frame
   };
+  /// One sum Σ terms = 0 the solver keeps (row < size()) or one that assigns (assigned >= 0:
+  /// the term that is the assigned unknown becomes −Σ the others).
+  struct SumRow {
+    int row = -1;  ///< row of the extended Jacobian
+    int assigned = -1;
+    std::vector<Substitution> terms;
+    std::vector<int> pos;  ///< position of each term in the extended Jacobian
+  };
+  /// Assignments of one component at one level (no member reads another's unknown): one
+  /// evaluation with the members' unknowns at 0 gives each r_i = c_i·0 + g_i, and the unknown
+  /// is −g_i / c_i. The reduce stage assigns only equations affine in their unknown with a
+  /// constant coefficient c_i, so this is exact. A sum row assigns alone (slot < 0).
+  struct AssignGroup {
+    int slot = -1;     ///< index into slots_, or -1
+    int sum_row = -1;  ///< index into sum_rows_ when slot < 0
+    struct Member {
+      int local_eq, local_var, assigned;
+      double coefficient;
+    };
+    std::vector<Member> members;
+  };
+  /// dv = −D⁻¹·C row by row and J = A + B·dv, the assigned unknowns' elimination from the
+  /// extended Jacobian (scatter stage): ext positions p, dv indices s and d.
+  struct Elimination {
+    struct Fma {
+      int p, s, d;  ///< out[d] −= ext[p]·dv[s] (dv rows) or values[d] += ext[p]·dv[s] (B·dv)
+    };
+    int n_ext = 0;
+    std::vector<std::pair<int, int>> copy;   ///< (ext position, solver position): A
+    std::vector<int> dv_start;               ///< per assigned unknown, its row of dv
+    std::vector<int> c_start;                ///< per assigned unknown, its range of c_ops
+    std::vector<std::pair<int, int>> c_ops;  ///< dv[d] −= ext[p]
+    std::vector<int> d_start;                ///< per assigned unknown, its range of d_ops
+    std::vector<Fma> d_ops;
+    std::vector<int> pivot;  ///< ext position of each assigned unknown's own coefficient
+    std::vector<Fma> b_ops;
+  };
+  /// Runs the assignments in order: Workspace::assigned from the solver's y and y'.
+  void assign(double t, const double* y, const double* yp, Workspace& ws) const;
+  void eliminate(double* values, Workspace& ws) const;
 
   int n_ = 0;
   std::vector<Substitution> subst_;      ///< per full variable
   std::vector<int> kept_;                ///< solver variable -> full variable
   std::vector<std::string> full_names_;  ///< per full variable
   std::vector<Slot> slots_;
-  std::vector<ConnectionSum> sums_;
+  std::vector<ConnectionSum> sums_;  ///< full numbering, until the reduction
+  std::vector<SumRow> sum_rows_;     ///< after it
+  int n_assigned_ = 0;
+  std::vector<AssignGroup> groups_;  ///< in evaluation order
+  Elimination elimination_;
   std::vector<std::string> var_names_, eq_names_;
   std::vector<const Component*> eq_owner_;
   std::vector<bool> differential_, derivative_level_, leaf_;

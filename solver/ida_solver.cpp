@@ -49,11 +49,16 @@ struct Problem {
 /// made the start of a step-loaded beam fail: at h ≈ 1e-24 the rounding of the states, times
 /// 1/h, swamps any tolerance (Beam15 at its defaults, ForceXZTorqueXZ at nelm ≥ 6 and rtol
 /// 1e-10: IDA_CONV_FAIL at t ≈ 0). A leaf (Dae::leaf: an unknown no other equation reads, an
-/// energy or a load's power) is left out too: nothing depends on its Newton error, and its
-/// rounding can be far above rtol·|y|. E_el = ½·qᵀ·K·q of a 320-element beam rounds at 1e-7 of
-/// itself (cancellation in qᵀ·K·q); tested, it took IDA's Newton to 444 convergence failures in
-/// the first 0.04 s of ForceXZTorqueXZ at rtol 1e-6, left out to 186. IDASetSuppressAlg keeps
-/// every algebraic unknown out of the local error test either way.
+/// energy, an open frame's pose) is tested 1000 times more loosely: nothing depends on its Newton
+/// error, and its rounding can be far above rtol·|y|. E_el = ½·qᵀ·K·q of a 320-element beam
+/// rounds at 1e-7 of itself (cancellation in qᵀ·K·q); tested, it took IDA's Newton to 444
+/// convergence failures in the first 0.04 s of ForceXZTorqueXZ at rtol 1e-6, left out to 186.
+/// Left out entirely, a leaf drifts without bound: IDA scales a correction by 2/(1 + cj/cj_old)
+/// when its matrix is older than the step, so one iteration leaves part of the leaf's error,
+/// which the predictor carries on (TranslationY at rtol 1e-10, dt_out 1e-4: the open frame_b's
+/// r_0[2] at 1e13 m inside IDA at t = 0.0017 s, and its projected output off by 9e-4 m after
+/// Newton from there). IDASetSuppressAlg keeps every algebraic unknown out of the local error
+/// test either way.
 int weights_cb(N_Vector yy, N_Vector ewt, void* user) {
   auto* p = static_cast<Problem*>(user);
   const double* y = N_VGetArrayPointer(yy);
@@ -62,11 +67,14 @@ int weights_cb(N_Vector yy, N_Vector ewt, void* user) {
   const std::vector<bool>& derivative_level = p->dae->derivative_level();
   const std::vector<bool>& leaf = p->dae->leaf();
   constexpr double kUntested = 1e30;  // a size whose weight leaves the unknown out of the test
+  constexpr double kLeafLoosening = 1e3;
   for (int i = 0; i < p->dae->size(); ++i) {
     double size = std::abs(y[i]);
     if (!differential[i] && !p->algebraic_error_test) {
       p->nominal[i] = std::max(p->nominal[i], size);
-      size = derivative_level[i] || leaf[i] ? kUntested : p->nominal[i];
+      size = derivative_level[i] ? kUntested
+             : leaf[i]           ? kLeafLoosening * p->nominal[i]
+                                 : p->nominal[i];
     }
     const double tol = p->rtol * size + p->atol;
     if (!(tol > 0.0) || !std::isfinite(tol)) return -1;
@@ -448,15 +456,22 @@ SolverStats simulate(const Dae& dae, const SolverOptions& o, const OutputFn& ful
   check_solver_options(o);
   // the solvers integrate the reduced unknowns; the caller sees every unknown
   std::vector<double> y_full(dae.full_size()), yp_full(dae.full_size());
+  Dae::Workspace ws = dae.make_workspace();
   const OutputFn output = [&](double t, const double* y, const double* yp) {
-    dae.expand(y, yp, y_full.data(), yp_full.data());
+    dae.expand(t, y, yp, y_full.data(), yp_full.data(), ws);
     full_output(t, y_full.data(), yp_full.data());
   };
-  if (dae.size() == 0) {  // every unknown is a constant (a World alone): nothing to integrate
+  if (dae.size() == 0) {  // every unknown is a constant or assigned (a World alone, prescribed
+                          // motion): nothing to integrate
     SolverStats stats;
     for (long k = 0;; ++k) {
       double t = o.t_start + static_cast<double>(k) * o.dt_out;
       if (t > o.t_end - 1e-9 * o.dt_out) t = o.t_end;
+      if (o.stop_request && *o.stop_request) {
+        std::ostringstream s;
+        s << "interrupted at t = " << t << " s";
+        throw Interrupted(s.str());
+      }
       output(t, nullptr, nullptr);
       ++stats.outputs;
       if (t >= o.t_end) break;

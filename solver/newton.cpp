@@ -353,7 +353,8 @@ StaticResult solve_static(const Dae& dae, const StaticOptions& o, std::vector<do
   StaticResult result;
   if (n == 0) {  // every unknown is a constant (a World alone): already at rest
     result.y.resize(dae.full_size());
-    dae.expand(nullptr, nullptr, result.y.data(), nullptr);
+    Dae::Workspace ws = dae.make_workspace();
+    dae.expand(o.time, nullptr, nullptr, result.y.data(), nullptr, ws);
     return result;
   }
   if (y_guess.empty()) {
@@ -425,7 +426,7 @@ StaticResult solve_static(const Dae& dae, const StaticOptions& o, std::vector<do
     if (cj == 0.0) {  // Newton on the static equations themselves converged
       result.residual_norm = norm;
       std::vector<double> full(dae.full_size());
-      dae.expand(result.y.data(), nullptr, full.data(), nullptr);
+      dae.expand(o.time, result.y.data(), nullptr, full.data(), nullptr, ws);
       result.y.swap(full);
       return result;
     }

@@ -31,10 +31,11 @@ FrameState frame_state(const Trajectory& tr, const std::string& frame, std::size
   return s;
 }
 
-Assembled assemble_named(const std::string& name, const Params& sets) {
+Assembled assemble_named(const std::string& name, const Params& sets,
+                         const AssembleOptions& options) {
   const ModelSpec& spec = find_model(name);
   auto model = build_model(spec, resolve_params(spec, sets));
-  Dae dae = assemble(*model, spec.name);
+  Dae dae = assemble(*model, spec.name, options);
   return {std::move(model), std::move(dae)};
 }
 
@@ -120,6 +121,7 @@ std::pair<Eigen::MatrixXd, Eigen::MatrixXd> ad_and_fd_jacobians(const Dae& dae, 
 
 double jacobian_mismatch(const Dae& dae, double t, double cj, const std::vector<double>& y,
                          const std::vector<double>& yp) {
+  if (dae.size() == 0) return 0.0;  // nothing left to solve: no matrix
   const auto [ad, fd] = ad_and_fd_jacobians(dae, t, cj, y, yp);
   return ((ad - fd).cwiseAbs().array() / (1.0 + fd.cwiseAbs().array())).maxCoeff();
 }

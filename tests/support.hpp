@@ -61,7 +61,8 @@ struct Assembled {
 /// Parameter settings {name, value} of a registered model.
 using Params = std::vector<std::pair<std::string, double>>;
 
-Assembled assemble_named(const std::string& name, const Params& sets = {});
+Assembled assemble_named(const std::string& name, const Params& sets = {},
+                         const AssembleOptions& options = {});
 Trajectory simulate_into_memory(const Dae& dae, const SolverOptions& o);
 
 /// Times where `x` crosses zero going downwards, located on the cubic Hermite interpolant

@@ -271,6 +271,9 @@ INSTANTIATE_TEST_SUITE_P(
                       std::pair<const char*, test::Params>{"ForceXZTorqueXZFlipped", {}},
                       std::pair<const char*, test::Params>{"FreeBeam", {}},
                       std::pair<const char*, test::Params>{"TwoBeamsAndBody", {}},
+                      // prescribed motion of frame_a, assigned through the prismatic
+                      std::pair<const char*, test::Params>{"TranslationY", {}},
+                      std::pair<const char*, test::Params>{"TranslationYFlipped", {}},
                       std::pair<const char*, test::Params>{"SpinUpBeam", {{"nelm", 2.0}}},
                       std::pair<const char*, test::Params>{"EndMomentBeam", {{"segments", 2.0}}},
                       // long enough that a dense row's chain rule is what a colouring would miss

@@ -15,11 +15,18 @@ namespace {
 class JacobianOfModel : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(JacobianOfModel, MatchesCentralDifferences) {
-  auto a = test::assemble_named(GetParam());
-  const auto [y, yp] = test::perturbed_state(a.dae, 42, 0.3);
-  // central differences with h ≈ 1e-6 are accurate to ~1e-9 here; 1e-7 leaves margin
-  for (double cj : {0.0, 1.0, 250.0})
-    EXPECT_LT(test::jacobian_mismatch(a.dae, 0.013, cj, y, yp), 1e-7) << "cj = " << cj;
+  // The reduced DAE (the assigned unknowns eliminated by the chain rule) and the full one (every
+  // component's own AD): SlidingMass reduces to nothing, its motion being all prescribed.
+  for (bool reduce : {true, false}) {
+    AssembleOptions options;
+    options.reduce = reduce;
+    auto a = test::assemble_named(GetParam(), {}, options);
+    const auto [y, yp] = test::perturbed_state(a.dae, 42, 0.3);
+    // central differences with h ≈ 1e-6 are accurate to ~1e-9 here; 1e-7 leaves margin
+    for (double cj : {0.0, 1.0, 250.0})
+      EXPECT_LT(test::jacobian_mismatch(a.dae, 0.013, cj, y, yp), 1e-7)
+          << "cj = " << cj << (reduce ? ", reduced" : ", full");
+  }
 }
 
 /// Every component kind in one model: a sprung, damped, driven slider carrying a body shape, a

@@ -79,8 +79,9 @@ double assembly_peak_bytes(int nelm) {
     // q and qd per dof, the frames' variables, the beam's 3 energies and the 2 loads' power
     EXPECT_EQ(a.dae.full_size(), 12 * nelm + 119);
     // for the solver, less 60: the clamp's and the World's 24 potentials and the open World
-    // frame's 6 flows (constants), and the clamp's 6 flows (aliases of the beam's frame_a)
-    EXPECT_EQ(a.dae.size(), 12 * nelm + 59);
+    // frame's 6 flows (constants), and the clamp's 6 flows (aliases of the beam's frame_a);
+    // less 20 assignments: the two loads' 6 flows and power each, the tip's 6 flows (its sum)
+    EXPECT_EQ(a.dae.size(), 12 * nelm + 39);
   }
   return static_cast<double>(g_peak.load() - before);
 }

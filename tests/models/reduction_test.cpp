@@ -25,21 +25,26 @@ TEST(Reduction, RemovesTheSourcesPotentialsTheOpenFlowsAndTheTwoFrameNodesFlows)
   // ForceXZTorqueXZ: an open World, a clamp holding the beam's frame_a, the loads at frame_b.
   // Constants: the World's and the clamp's 24 potentials each (their kinematic equations each
   // read one unknown) and the open World frame's 6 flows (a one-frame node: Σ f = f = 0).
-  // Aliases: the clamp's 6 flows, −(the beam's frame_a flows). frame_b's node has 3 frames: kept.
+  // Aliases: the clamp's 6 flows, −(the beam's frame_a flows). Assignments: each load's 6 flows
+  // (f + T·F(t) = 0, unit coefficient) and its power (P − f·v = 0), and the beam's 6 tip flows
+  // from frame_b's node of 3 frames (f_beam = −(f_force + f_torque)). The beam keeps its rows.
   const auto a = test::assemble_named("ForceXZTorqueXZ");
   const auto& r = a.dae.structure().reduction;
   EXPECT_TRUE(r.enabled);
   EXPECT_EQ(r.constants, 2 * 24 + 6);
   EXPECT_EQ(r.aliases, 6);
-  EXPECT_EQ(a.dae.size(), a.dae.full_size() - 60);
+  EXPECT_EQ(r.assignments, 2 * (6 + 1) + 6);
+  EXPECT_EQ(a.dae.size(), a.dae.full_size() - 60 - 20);
   EXPECT_EQ(r.unknowns, a.dae.size());
   EXPECT_EQ(static_cast<int>(a.dae.equation_names().size()), a.dae.size());
   auto kept = [&](const std::string& v) { return a.dae.solver_index(a.dae.find(v)) >= 0; };
-  for (const char* removed : {"world.frame_b.r_0[2]", "world.frame_b.f[1]", "clamp.frame_b.z[3]",
-                              "beam.frame_a.R.T[2,2]", "clamp.frame_b.t[3]"})
+  for (const char* removed :
+       {"world.frame_b.r_0[2]", "world.frame_b.f[1]", "clamp.frame_b.z[3]", "beam.frame_a.R.T[2,2]",
+        "clamp.frame_b.t[3]", "force.frame_b.f[1]", "torque.frame_b.t[3]", "force.power",
+        "beam.frame_b.f[1]", "beam.frame_b.t[2]"})
     EXPECT_FALSE(kept(removed)) << removed;
   for (const char* left : {"beam.q[1]", "beam.qd[30]", "beam.frame_a.f[2]", "beam.frame_b.a_0[2]",
-                           "beam.frame_b.f[1]"})
+                           "beam.frame_b.R.T[1,1]", "beam.E_el"})
     EXPECT_TRUE(kept(left)) << left;
   // what is left keeps its order and names
   for (int i = 0; i < a.dae.size(); ++i)
@@ -145,7 +150,47 @@ TEST(Reduction, OutputsSatisfyTheRemovedEquationsExactly) {
                 1.0);
       EXPECT_EQ(tr.yp[k][a.dae.find("clamp.frame_b.f" + j)],
                 -tr.yp[k][a.dae.find("beam.frame_a.f" + j)]);
+      // an assigned zero is +0 (a CSV shows "0", not "-0"): the force's torque, the torque's force
+      EXPECT_FALSE(std::signbit(tr("force.frame_b.t" + j, k)));
+      EXPECT_FALSE(std::signbit(tr("torque.frame_b.f" + j, k)));
+      // the tip's node assigns the beam's flows: −(force + torque), summed in the node's order
+      for (const char* flow : {".f", ".t"})
+        EXPECT_EQ(tr(std::string("beam.frame_b") + flow + j, k),
+                  -(tr(std::string("force.frame_b") + flow + j, k) +
+                    tr(std::string("torque.frame_b") + flow + j, k)));
     }
+}
+
+TEST(Reduction, AnAssignedUnknownsDerivativeIsItsRate) {
+  // TranslationY: the prismatic's frame_b (the beam's frame_a) is assigned, r_0[2] = s(t) with
+  // s = 0.1·sin(2π·10·t), and its velocity v_0[2] = ṡ(t) is assigned too, exactly. expand()'s
+  // y' of r_0[2] is a forward difference over δ = 1e-7 s: off by δ·|s̈|/2 ≤ 2e-5 m/s of a
+  // 6.3 m/s peak; 1e-5 of the peak leaves margin
+  const auto a = test::assemble_named("TranslationY");
+  ASSERT_LT(a.dae.solver_index(a.dae.find("beam.frame_a.r_0[2]")), 0) << "assigned";
+  SolverOptions o = find_model("TranslationY").defaults;
+  o.t_end = 0.05;
+  o.dt_out = 1e-3;
+  const auto tr = test::simulate_into_memory(a.dae, o);
+  const double peak = 0.1 * 2.0 * M_PI * 10.0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    const double rate = tr.yp[k][a.dae.find("beam.frame_a.r_0[2]")];
+    EXPECT_NEAR(rate, tr("beam.frame_a.v_0[2]", k), 1e-5 * peak) << "t = " << tr.t[k];
+    EXPECT_NEAR(tr("beam.frame_a.v_0[2]", k), peak * std::cos(2.0 * M_PI * 10.0 * tr.t[k]),
+                1e-12 * peak);
+  }
+}
+
+TEST(Reduction, TheFillStaysLinearAlongAChainOfJoints) {
+  // link k's orientation depends on φ_1 … φ_k: assigned all the way down, every row reading it
+  // would read them all (O(n²) Jacobian entries). The reduce stage keeps an unknown whose
+  // assignment would depend on more than 16 of the solver's, which restarts the chain: doubling
+  // the chain doubles the entries, up to the two chains' ends (10 % margin)
+  const auto n40 = test::assemble_named("PendulumChain", {{"n", 40.0}});
+  const auto n80 = test::assemble_named("PendulumChain", {{"n", 80.0}});
+  EXPECT_GT(n40.dae.structure().reduction.assignments, 40 * 10);
+  EXPECT_LE(static_cast<double>(n80.dae.nnz()), 2.2 * n40.dae.nnz());
+  EXPECT_LE(static_cast<double>(n80.dae.size()), 2.2 * n40.dae.size());
 }
 
 TEST(Reduction, StaticEquilibriumIsTheFullSystems) {

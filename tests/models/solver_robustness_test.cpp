@@ -112,18 +112,23 @@ TEST(SolverRobustness, DerivativeLevelIsWhatDependsOnADerivative) {
 TEST(SolverRobustness, LeavesAreTheUnknownsNothingElseReads) {
   auto a = test::assemble_named("ForceXZTorqueXZ");
   auto leaf = [&](const std::string& v) { return solver_flag(a.dae, a.dae.leaf(), v); };
-  // outputs no equation but their own reads: the beam's energies, the loads' power, and the
-  // tip's acceleration (the loads read the tip's pose and velocity, not its acceleration)
+  // outputs no equation of the solver's but their own reads: the beam's energies, and the tip's
+  // acceleration and velocity (the loads read the tip's pose; their power, which reads the
+  // velocity, is an assignment outside the solver's system)
   EXPECT_TRUE(leaf("beam.E_el"));
   EXPECT_TRUE(leaf("beam.E_kin"));
-  EXPECT_TRUE(leaf("force.power"));
   EXPECT_TRUE(leaf("beam.frame_b.a_0[2]"));
-  // what the dynamics reads: a state, the tip's pose (the loads are resolved in it) and
-  // velocity (their power), the cut flows
+  EXPECT_TRUE(leaf("beam.frame_b.v_0[2]"));
+  // the clamp's reaction: the beam's frame_a balance gives it, and the clamp, whose flows are
+  // its aliases, has no equation on them
+  EXPECT_TRUE(leaf("beam.frame_a.f[2]"));
+  // what the dynamics reads: a state, the tip's orientation (the loads are resolved in it, and
+  // the beam reads the loads through the assigned tip flows)
   EXPECT_FALSE(leaf("beam.q[2]"));
   EXPECT_FALSE(leaf("beam.frame_b.R.T[1,1]"));
-  EXPECT_FALSE(leaf("beam.frame_b.v_0[2]"));
-  EXPECT_FALSE(leaf("beam.frame_b.f[2]"));
+  // assigned: not the solver's at all
+  for (const char* assigned : {"force.power", "beam.frame_b.f[2]"})
+    EXPECT_LT(a.dae.solver_index(a.dae.find(assigned)), 0) << assigned;
 }
 
 }  // namespace
