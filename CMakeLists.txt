@@ -47,6 +47,7 @@ add_library(flexframe_core
   components/beam/cross_section.cpp
   components/beam/invariants.cpp
   components/dyn_beam.cpp
+  components/modal.cpp
   components/stiff_beam.cpp
   components/flexible_body.cpp
   components/fixed.cpp

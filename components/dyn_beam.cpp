@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
+#include "components/modal.hpp"
 #include "core/errors.hpp"
 #include "core/text.hpp"
 
@@ -68,11 +71,57 @@ BeamSpec segment_of(const BeamSpec& beam, int segments) {
 
 }  // namespace
 
+namespace {
+
+/// The body's parameters: the segment's data, full or reduced to modes, and the start values
+/// projected on the modes; with the normal modes' frequencies.
+std::pair<FlexibleBody::Params, Eigen::VectorXd> body_params(const std::string& name,
+                                                             const DynBeam::Params& p) {
+  FlexibleBody::Params body{
+      beam_data(name, segment_of(p.beam, p.segments), p.damping, p.exact_torque_port, p.stiffening),
+      p.segments, p.q_start, p.qd_start, p.start};
+  if (p.modes == 0) return {body, Eigen::VectorXd()};
+  if (p.modes < 0)
+    throw ParameterError(name + ".modes: must be 0 (the full beam) or at least 1, got " +
+                         std::to_string(p.modes));
+  const FlexibleData& full = *body.data;
+  const ModalBasis basis = craig_bampton_basis(full, p.modes, name);
+  const int n = full.inv.n, segments = std::max(p.segments, 1), nm = 6 + p.modes;
+  auto project = [&](const Eigen::VectorXd& q, const char* what) {
+    if (q.size() == 0) return Eigen::VectorXd();
+    if (q.size() != static_cast<Eigen::Index>(n) * segments)
+      throw ParameterError(name + "." + what + ": needs " + std::to_string(n * segments) +
+                           " values (6·nelm per segment), got " + std::to_string(q.size()));
+    Eigen::VectorXd eta(static_cast<Eigen::Index>(nm) * segments);
+    for (int j = 0; j < segments; ++j)
+      eta.segment(static_cast<Eigen::Index>(j) * nm, nm) =
+          modal_coordinates(full, basis, q.segment(static_cast<Eigen::Index>(j) * n, n));
+    return eta;
+  };
+  body.q_start = project(p.q_start, "q_start");
+  body.qd_start = project(p.qd_start, "qd_start");
+  body.data = reduce_to_modes(full, basis, name);
+  return {body, basis.frequencies};
+}
+
+}  // namespace
+
+void DynBeam::describe(std::vector<std::string>& lines) const {
+  if (frequencies_.size() == 0) return;
+  std::ostringstream s;
+  s << name() << ": modal, 6 static modes of frame_b + " << frequencies_.size()
+    << " normal modes with frame_b held (";
+  for (Eigen::Index m = 0; m < frequencies_.size(); ++m)
+    s << (m ? ", " : "") << std::setprecision(4) << frequencies_(m);
+  s << " Hz)";
+  lines.push_back(s.str());
+}
+
 DynBeam::DynBeam(const std::string& name, const Params& p)
-    : FlexibleBody(name,
-                   FlexibleBody::Params{beam_data(name, segment_of(p.beam, p.segments), p.damping,
-                                                  p.exact_torque_port, p.stiffening),
-                                        p.segments, p.q_start, p.qd_start, p.start}),
-      beam_(p.beam) {}
+    : DynBeam(name, p, body_params(name, p)) {}
+
+DynBeam::DynBeam(const std::string& name, const Params& p,
+                 std::pair<FlexibleBody::Params, Eigen::VectorXd> body)
+    : FlexibleBody(name, body.first), beam_(p.beam), frequencies_(std::move(body.second)) {}
 
 }  // namespace flexframe

@@ -17,11 +17,16 @@
 // Segments: each is linear in its own frame, so the beam's elastic rotation may grow as long as
 // each segment's stays below FlexibleBody::kRotationLimit = 0.1 rad (check_solution warns); a
 // uniformly bent beam's tip is then off by about L·θ_seg²/6. segments = 1 is the thesis's beam.
+// Option `modes` (0 by default: the full FE beam): n >= 1 keeps frame_b's six static modes and n
+// normal modes per segment (components/modal.hpp); q and qd are then the 6 + n modal
+// coordinates, frame_b's dofs first.
 // Outputs: u_b[1..3] [m] and theta_b[1..3] [rad], frame_b's displacement and rotation (Cardan
 // angles x, y, z) relative to frame_a, resolved in frame_a — for segments = 1 the deformation
 // dofs themselves; for n > 1 also segment[j].u_b and segment[j].theta_b, segment j's own.
 // Equations, N = 6·nelm per segment: n·(2N + 36), + 6 for n > 1 (components/flexible_body.hpp).
 #pragma once
+
+#include <utility>
 
 #include "components/flexible_body.hpp"
 
@@ -56,7 +61,11 @@ class DynBeam : public FlexibleBody {
     bool exact_torque_port = true;
     bool stiffening = false;  ///< add the geometric stiffness of the axial force N(x)
     int segments = 1;         ///< FFRF sub-beams in a chain, >= 1; beam.nelm elements each
-    /// initial deformation and rate, 6·nelm per segment, each in its own frame_a (or empty)
+    /// 0: the full FE beam; n >= 1: Craig–Bampton, frame_b's six static modes and the n lowest
+    /// normal modes with frame_b held, per segment (components/modal.hpp)
+    int modes = 0;
+    /// initial deformation and rate, 6·nelm per segment, each in its own frame_a (or empty); a
+    /// modal beam starts from their mass-weighted projection on its modes
     Eigen::VectorXd q_start, qd_start;
     RootStart start;  ///< initial rigid state of frame_a, if the beam is a root
   };
@@ -64,9 +73,15 @@ class DynBeam : public FlexibleBody {
   const char* type() const override { return "DynBeam"; }
   /// The whole beam (length L, nelm elements per segment).
   const BeamSpec& beam() const { return beam_; }
+  /// A modal beam's normal-mode frequencies with frame_b held [Hz] (empty for the full beam).
+  const Eigen::VectorXd& mode_frequencies() const { return frequencies_; }
+  void describe(std::vector<std::string>& lines) const override;
 
  private:
+  DynBeam(const std::string& name, const Params& p,
+          std::pair<FlexibleBody::Params, Eigen::VectorXd> body);
   BeamSpec beam_;
+  Eigen::VectorXd frequencies_;
 };
 
 /// The FlexibleData of a beam (or of one segment): invariants, damping, frame_b at the last node,

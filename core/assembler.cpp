@@ -245,6 +245,7 @@ Dae Assembler::run(Model& model, const std::string& model_name, const AssembleOp
   const Topology t = topology(model, dae.report_);
   const std::set<const Component*> roots = spanning_forest(t, dae.report_);
   for (Component* c : t.components) c->prepare(roots.count(c) > 0, t.gravity);  // declare
+  for (const Component* c : t.components) c->describe(dae.report_.notes);
   index(t, dae);
   const graph::Incidence incidence = pattern(dae);
   const graph::IndexAnalysis analysis = check_structure(incidence, dae);

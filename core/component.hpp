@@ -273,6 +273,9 @@ class Component {
   /// members, so that a const component (and a const Dae) can be evaluated by several threads.
   /// Valid after prepare().
   virtual ScratchSize scratch_size() const { return {}; }
+  /// Lines for `flexframe structure` about how the component models itself (a modal beam's
+  /// modes), none by default.
+  virtual void describe(std::vector<std::string>& /*lines*/) const {}
 
   const std::vector<VarSpec>& variables() const { return vars_; }
   const std::vector<EqBlock>& equation_blocks() const { return eqs_; }

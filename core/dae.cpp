@@ -310,6 +310,7 @@ std::string StructureReport::to_text() const {
   s << "loops: " << (loops.empty() ? "none" : "") << "\n";
   for (const auto& x : loops) s << "  " << x << "\n";
   s << "gravity: " << gravity << "\n";
+  for (const auto& x : notes) s << x << "\n";
   s << "structural index: " << index << "\n";
   s << "BLT blocks: " << block_sizes.size() << ", sizes {";
   if (block_sizes.size() <= 80) {

@@ -25,6 +25,7 @@ struct StructureReport {
   std::vector<std::string> trees;  ///< one line per kinematic tree: its source and members
   std::vector<std::string> loops;  ///< loop cuts (none until closed loops are supported)
   std::string gravity;             ///< "(0, -9.81, 0) m/s² from world", or why there is none
+  std::vector<std::string> notes;  ///< Component::describe of every component
   int index = 1;                   ///< structural differentiation index
   std::vector<int> block_sizes;    ///< BLT blocks in solve order
   /// Cost of one Jacobian: component evaluations with kChunk AD directions each (Σ over the

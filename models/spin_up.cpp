@@ -43,6 +43,7 @@ void build_spin_up(Model& m, const ParamValues& p) {
   DynBeam::Params b;
   b.beam.L = p("L") / k;
   b.beam.nelm = p.count("nelm");
+  b.modes = p.count("modes");
   b.beam.E = p("E");
   b.beam.G = p("G");
   b.beam.rho = p("rho");
@@ -94,6 +95,10 @@ ModelSpec spin_up_spec() {
            {"nelm", 10.0, "1", "beam elements per segment", ParamRange::count(1, 1000)},
            {"segments", 1.0, "1", "beams in the chain (1: one beam named beam)",
             ParamRange::count(1, 1000)},
+           {"modes", 0.0, "1",
+            "0: the full FE beam; n >= 1: frame_b's 6 static modes and n normal modes "
+            "(Craig-Bampton)",
+            ParamRange::count(0, 6000)},
            {"material_damping", 1.0, "1",
             "1: strain-rate damping C = a2*K, zeta at the first bending mode (a material "
             "property); 0: the thesis's Rayleigh fit relative to frame_a, zeta at the first "

@@ -39,6 +39,9 @@ std::vector<ParamSpec> beam_params(bool modern) {
       {"segments", 1.0, "1",
        "FFRF sub-beams of L/segments in a chain, for large rotations (each keeps |θ| < 0.1 rad)",
        ParamRange::count(1, 1000)},
+      {"modes", 0.0, "1",
+       "0: the full FE beam; n >= 1: frame_b's 6 static modes and n normal modes (Craig-Bampton)",
+       ParamRange::count(0, 6000)},
       {"material_damping", material_damping ? 1.0 : 0.0, "1",
        "1: strain-rate damping C = a2*K, zeta at f1 (a material property); 0: the thesis's "
        "Rayleigh C = a1*m_ff + a2*K relative to frame_a, zeta at f1 and f2",
@@ -70,6 +73,7 @@ DynBeam::Params beam_from(const ParamValues& p, double length_factor = 1.0, int 
   b.beam.L = p("L") * length_factor;
   b.beam.nelm = nelm > 0 ? nelm : p.count("nelm");
   b.segments = p.count("segments");
+  b.modes = p.count("modes");
   b.beam.E = p("E");
   b.beam.G = p("G");
   b.beam.rho = p("rho");

@@ -274,6 +274,8 @@ INSTANTIATE_TEST_SUITE_P(
                       // prescribed motion of frame_a, assigned through the prismatic
                       std::pair<const char*, test::Params>{"TranslationY", {}},
                       std::pair<const char*, test::Params>{"TranslationYFlipped", {}},
+                      // dense modal matrices: every elastic row reads every coordinate
+                      std::pair<const char*, test::Params>{"ForceXZTorqueXZ", {{"modes", 4.0}}},
                       std::pair<const char*, test::Params>{"SpinUpBeam", {{"nelm", 2.0}}},
                       std::pair<const char*, test::Params>{"EndMomentBeam", {{"segments", 2.0}}},
                       // long enough that a dense row's chain rule is what a colouring would miss
