@@ -86,7 +86,8 @@ std::pair<FlexibleBody::Params, Eigen::VectorXd> body_params(const std::string& 
                          std::to_string(p.modes));
   const FlexibleData& full = *body.data;
   const ModalBasis basis = craig_bampton_basis(full, p.modes, name);
-  const int n = full.inv.n, segments = std::max(p.segments, 1), nm = 6 + p.modes;
+  const int n = full.inv.n, segments = std::max(p.segments, 1);
+  const int nm = static_cast<int>(basis.phi.cols());
   auto project = [&](const Eigen::VectorXd& q, const char* what) {
     if (q.size() == 0) return Eigen::VectorXd();
     if (q.size() != static_cast<Eigen::Index>(n) * segments)
@@ -114,6 +115,8 @@ void DynBeam::describe(std::vector<std::string>& lines) const {
   for (Eigen::Index m = 0; m < frequencies_.size(); ++m)
     s << (m ? ", " : "") << std::setprecision(4) << frequencies_(m);
   s << " Hz)";
+  if (frequencies_.size() != modes_asked_)
+    s << "; " << modes_asked_ << " asked, one more keeps a pair of equal frequencies whole";
   lines.push_back(s.str());
 }
 
@@ -122,6 +125,9 @@ DynBeam::DynBeam(const std::string& name, const Params& p)
 
 DynBeam::DynBeam(const std::string& name, const Params& p,
                  std::pair<FlexibleBody::Params, Eigen::VectorXd> body)
-    : FlexibleBody(name, body.first), beam_(p.beam), frequencies_(std::move(body.second)) {}
+    : FlexibleBody(name, body.first),
+      beam_(p.beam),
+      frequencies_(std::move(body.second)),
+      modes_asked_(p.modes) {}
 
 }  // namespace flexframe

@@ -23,7 +23,8 @@
 // Outputs: u_b[1..3] [m] and theta_b[1..3] [rad], frame_b's displacement and rotation (Cardan
 // angles x, y, z) relative to frame_a, resolved in frame_a — for segments = 1 the deformation
 // dofs themselves; for n > 1 also segment[j].u_b and segment[j].theta_b, segment j's own.
-// Equations, N = 6·nelm per segment: n·(2N + 36), + 6 for n > 1 (components/flexible_body.hpp).
+// Equations, N = 6·nelm per segment (6 + the normal modes kept for a modal beam): n·(2N + 36),
+// + 6 for n > 1 (components/flexible_body.hpp).
 #pragma once
 
 #include <utility>
@@ -62,7 +63,8 @@ class DynBeam : public FlexibleBody {
     bool stiffening = false;  ///< add the geometric stiffness of the axial force N(x)
     int segments = 1;         ///< FFRF sub-beams in a chain, >= 1; beam.nelm elements each
     /// 0: the full FE beam; n >= 1: Craig–Bampton, frame_b's six static modes and the n lowest
-    /// normal modes with frame_b held, per segment (components/modal.hpp)
+    /// normal modes with frame_b held (a degenerate pair kept whole), per segment
+    /// (components/modal.hpp)
     int modes = 0;
     /// initial deformation and rate, 6·nelm per segment, each in its own frame_a (or empty); a
     /// modal beam starts from their mass-weighted projection on its modes
@@ -82,6 +84,7 @@ class DynBeam : public FlexibleBody {
           std::pair<FlexibleBody::Params, Eigen::VectorXd> body);
   BeamSpec beam_;
   Eigen::VectorXd frequencies_;
+  int modes_asked_ = 0;
 };
 
 /// The FlexibleData of a beam (or of one segment): invariants, damping, frame_b at the last node,

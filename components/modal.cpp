@@ -24,6 +24,10 @@ SparseMatrixd reduced(const SparseMatrixd& a, const Eigen::MatrixXd& phi, bool s
   if (a.size() == 0) return a;
   Eigen::MatrixXd r = project(a, phi);
   if (symmetric) r = 0.5 * (r + r.transpose()).eval();
+  // entries at the rounding level of the products (|r_ij| ≤ 1e-14·max|r|) are zeros that
+  // rounding missed: dropped, so that the pattern does not depend on the platform's rounding
+  const double floor = 1e-14 * r.cwiseAbs().maxCoeff();
+  r = r.unaryExpr([floor](double x) { return std::abs(x) <= floor ? 0.0 : x; }).eval();
   return sparse_from_dense(r);
 }
 
@@ -72,25 +76,35 @@ ModalBasis craig_bampton_basis(const FlexibleData& full, int modes, const std::s
   m_ii.setFromTriplets(mii.begin(), mii.end());
 
   ModalBasis basis;
-  basis.phi = Eigen::MatrixXd::Zero(n, 6 + modes);
   // constraint modes: q_i = −K_ii⁻¹·K_ib
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(k_ii);
   if (ldlt.info() != Eigen::Success)
     throw ParameterError(owner + ".modes: the stiffness with frame_b held is singular");
   const Eigen::MatrixXd psi = -ldlt.solve(kib);
-  for (int k = 0; k < 6; ++k) {
-    basis.phi(boundary[k], k) = 1.0;
-    for (int i = 0; i < ni; ++i) basis.phi(interior[i], k) = psi(i, k);
-  }
-  // fixed-interface normal modes, mass-normalised (Eigen's generalized solver: xᵀ·M·x = 1)
+  // fixed-interface normal modes, the lowest; a group of equal frequencies (a square section's
+  // bending pairs in y and z) is kept whole, or the one member kept would lie in a direction
+  // that rounding picks and make the beam anisotropic
   const Eigen::MatrixXd k_dense(k_ii), m_dense(m_ii);
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(k_dense, m_dense);
   if (eig.info() != Eigen::Success)
     throw ParameterError(owner + ".modes: the eigenvalue problem with frame_b held failed");
-  basis.frequencies.resize(modes);
-  for (int m = 0; m < modes; ++m) {
-    basis.frequencies(m) = std::sqrt(std::max(0.0, eig.eigenvalues()(m))) / (2.0 * kPi);
-    for (int i = 0; i < ni; ++i) basis.phi(interior[i], 6 + m) = eig.eigenvectors()(i, m);
+  const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending
+  int kept = modes;
+  while (kept < ni && lambda(kept) - lambda(kept - 1) <= 1e-8 * std::abs(lambda(kept))) ++kept;
+  basis.phi = Eigen::MatrixXd::Zero(n, 6 + kept);
+  for (int k = 0; k < 6; ++k) {
+    basis.phi(boundary[k], k) = 1.0;
+    for (int i = 0; i < ni; ++i) basis.phi(interior[i], k) = psi(i, k);
+  }
+  basis.frequencies.resize(kept);
+  for (int m = 0; m < kept; ++m) {
+    basis.frequencies(m) = std::sqrt(std::max(0.0, lambda(m))) / (2.0 * kPi);
+    // scaled to a largest entry of 1 (1 m or 1 rad), so that the modal coordinate is the mode's
+    // peak displacement and the solver's absolute tolerance keeps its meaning
+    const Eigen::VectorXd v = eig.eigenvectors().col(m);
+    Eigen::Index peak = 0;
+    v.cwiseAbs().maxCoeff(&peak);
+    for (int i = 0; i < ni; ++i) basis.phi(interior[i], 6 + m) = v(i) / v(peak);
   }
   return basis;
 }
@@ -121,9 +135,19 @@ std::shared_ptr<const FlexibleData> reduce_to_modes(const FlexibleData& full,
 
 Eigen::VectorXd modal_coordinates(const FlexibleData& full, const ModalBasis& basis,
                                   const Eigen::VectorXd& q) {
-  const Eigen::MatrixXd mphi = full.inv.mff * basis.phi;
-  const Eigen::MatrixXd gram = basis.phi.transpose() * mphi;
-  return gram.ldlt().solve(mphi.transpose() * q);
+  // frame_b's six values exactly (the static modes' amplitudes are them); the normal modes'
+  // amplitudes fit the rest, q − Φ_s·q_b, by mass-weighted least squares
+  const Eigen::Index nm = basis.phi.cols() - 6;
+  Eigen::VectorXd eta(basis.phi.cols());
+  for (int k = 0; k < 3; ++k) {
+    eta(k) = q(full.u_b[k]);
+    eta(3 + k) = q(full.theta_b[k]);
+  }
+  const Eigen::MatrixXd normal = basis.phi.rightCols(nm);
+  const Eigen::VectorXd rest = q - basis.phi.leftCols(6) * eta.head(6);
+  const Eigen::MatrixXd m_normal = full.inv.mff * normal;
+  eta.tail(nm) = (normal.transpose() * m_normal).ldlt().solve(m_normal.transpose() * rest);
+  return eta;
 }
 
 }  // namespace flexframe

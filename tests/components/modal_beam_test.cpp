@@ -56,7 +56,7 @@ TEST(ModalBeam, FrequenciesApproachTheFullBeamsFromAbove) {
   for (int modes : {2, 6, 12}) {
     const ModalBasis basis = craig_bampton_basis(*full, modes, "beam");
     const auto reduced = reduce_to_modes(*full, basis, "beam");
-    ASSERT_EQ(reduced->inv.n, 6 + modes);
+    ASSERT_GE(reduced->inv.n, 6 + modes);  // a pair of equal frequencies is kept whole
     const Eigen::VectorXd f = frequencies(reduced->inv.K, reduced->inv.mff);
     double error = 0.0;
     for (int i = 0; i < 4; ++i) {  // the first bending pair in y and z, then the second pair
@@ -69,6 +69,24 @@ TEST(ModalBeam, FrequenciesApproachTheFullBeamsFromAbove) {
     }
     previous_error = error;
   }
+}
+
+TEST(ModalBeam, APairOfEqualFrequenciesIsKeptWhole) {
+  // A square section bends alike in y and z: the held interior's modes come in pairs of equal
+  // frequency, in directions rounding picks. One asked mode keeps the pair, and the reduced
+  // beam stays isotropic: its y and z bending frequencies agree (to the eigensolver's rounding).
+  BeamSpec spec;
+  spec.nelm = 20;
+  const auto full = beam_data("beam", spec, {});
+  const ModalBasis basis = craig_bampton_basis(*full, 1, "beam");
+  ASSERT_EQ(basis.frequencies.size(), 2);
+  EXPECT_NEAR(basis.frequencies(1), basis.frequencies(0), 1e-9 * basis.frequencies(0));
+  const auto reduced = reduce_to_modes(*full, basis, "beam");
+  const Eigen::VectorXd f = frequencies(reduced->inv.K, reduced->inv.mff);
+  for (int i = 0; i < 4; i += 2) EXPECT_NEAR(f(i + 1), f(i), 1e-9 * f(i)) << "pair " << i / 2;
+  // a rectangle's modes are distinct: one asked, one kept
+  spec.section = CrossSection::rectangle(0.05, 0.03);
+  EXPECT_EQ(craig_bampton_basis(*beam_data("beam", spec, {}), 1, "beam").frequencies.size(), 1);
 }
 
 TEST(ModalBeam, ModalCoordinatesOfAFieldInTheBasisAreExact) {
@@ -84,6 +102,14 @@ TEST(ModalBeam, ModalCoordinatesOfAFieldInTheBasisAreExact) {
   for (int k = 0; k < 3; ++k) {
     EXPECT_DOUBLE_EQ(q(full->u_b[k]), eta(k));
     EXPECT_DOUBLE_EQ(q(full->theta_b[k]), eta(3 + k));
+  }
+  // a field outside the basis keeps its frame_b values exactly (a start's tip is the user's)
+  Eigen::VectorXd other(full->inv.n);
+  for (int i = 0; i < full->inv.n; ++i) other(i) = std::sin(0.7 * i) * 1e-3;
+  const Eigen::VectorXd fit = modal_coordinates(*full, basis, other);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(fit(k), other(full->u_b[k]));
+    EXPECT_EQ(fit(3 + k), other(full->theta_b[k]));
   }
 }
 
