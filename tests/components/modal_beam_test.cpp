@@ -94,8 +94,9 @@ TEST(ModalBeam, ModalCoordinatesOfAFieldInTheBasisAreExact) {
   spec.nelm = 10;
   const auto full = beam_data("beam", spec, {});
   const ModalBasis basis = craig_bampton_basis(*full, 5, "beam");
-  Eigen::VectorXd eta(11);
-  for (int i = 0; i < 11; ++i) eta(i) = 0.01 * (i + 1) * (i % 2 ? -1.0 : 1.0);
+  ASSERT_EQ(basis.phi.cols(), 6 + 6);  // the fifth normal mode's pair kept whole
+  Eigen::VectorXd eta(basis.phi.cols());
+  for (Eigen::Index i = 0; i < eta.size(); ++i) eta(i) = 0.01 * (i + 1) * (i % 2 ? -1.0 : 1.0);
   const Eigen::VectorXd q = basis.phi * eta;
   EXPECT_LT((modal_coordinates(*full, basis, q) - eta).norm(), 1e-12 * eta.norm());
   // and frame_b's dofs are η's first six
