@@ -188,6 +188,7 @@ std::string stats_fields(const Timed& r) {
 struct WpPoint {
   Method method;
   double parameter;  ///< rtol (ida) or dt (genalpha, rk4)
+  int variant = 0;   ///< which of the study's builds (a --modes entry)
   Timed result;
   double error = NAN;  ///< max over the history of |u_tip − u_ref| / max |u_ref|
 };
@@ -264,36 +265,105 @@ int bench_overhead(const OverheadArgs& a) {
   return 0;
 }
 
+namespace {
+
+/// One build of a work-precision study: the model with a choice of modes.
+struct WpVariant {
+  std::string label;  ///< "full beam", "6 modes", "auto 0.001"
+  std::string modes;  ///< the --modes entry ("" when no --modes)
+  Built built;
+  std::vector<int> tip;  ///< the tip displacement u_b[1..3], reference order
+};
+
+bool is_modal_parameter(const std::string& set) {
+  for (const char* p : {"modes=", "f_max=", "mode_tol="})
+    if (set.rfind(p, 0) == 0) return true;
+  return false;
+}
+
+/// The --set list of entry `e` of --modes: "0" (the full beam), "n", or "auto:TOL".
+std::vector<std::string> sets_for_modes(std::vector<std::string> sets, const std::string& e) {
+  if (e.rfind("auto", 0) == 0) {
+    sets.push_back("modes=auto");
+    if (e.size() > 4) {
+      if (e[4] != ':')
+        throw ParameterError("--modes: entry '" + e + "': expected n, 0 or auto:TOL (auto:1e-3)");
+      sets.push_back("mode_tol=" + e.substr(5));
+    }
+  } else {
+    sets.push_back("modes=" + e);
+  }
+  return sets;
+}
+
+}  // namespace
+
 int bench_wp(const StudyArgs& a) {
   const double budget = checked_budget(a);
-  Built b = build(a.run.model, a.run.sets);
+  // the reference is the exact solution of the full FE beam (the model without its modal
+  // choice), so that a modal beam's error includes what its truncation leaves out
+  std::vector<std::string> full_sets;
+  bool modal_given = false;
+  for (const std::string& s : a.run.sets) {
+    if (is_modal_parameter(s))
+      modal_given = true;
+    else
+      full_sets.push_back(s);
+  }
+  std::vector<std::string> entries;
+  if (!a.modes.empty()) {
+    if (modal_given)
+      throw ParameterError(
+          "--modes: chooses the modes of each run; give no --set modes, f_max or "
+          "mode_tol with it");
+    std::stringstream in(a.modes);
+    for (std::string e; std::getline(in, e, ',');)
+      if (!e.empty()) entries.push_back(e);
+    if (entries.empty()) throw ParameterError("--modes '" + a.modes + "': no entries");
+  }
+  Built full = build(a.run.model, full_sets);
   RunArgs ra = a.run;
   if (a.quick && ra.t_end.empty()) ra.t_end = "0.02";
-  const SolverOptions base = solver_options(*b.spec, ra);
+  const SolverOptions base = solver_options(*full.spec, ra);
   const std::vector<double> times = output_times(base.t_start, base.t_end, base.dt_out);
   // the exact solution on the output grid (ModelError for a scene it cannot do)
-  const ReferenceTable ref = modal_reference(*b.model, b.dae, times);
-  std::vector<int> ref_col, sim_var;  // the tip displacement u_b[1..3]
+  const ReferenceTable ref = modal_reference(*full.model, full.dae, times);
+  std::vector<int> ref_col;  // the tip displacement u_b[1..3]
   for (std::size_t k = 0; k < ref.names.size(); ++k)
-    if (ref.names[k].find(".u_b[") != std::string::npos) {
-      ref_col.push_back(static_cast<int>(k));
-      sim_var.push_back(b.dae.find(ref.names[k]));
-    }
+    if (ref.names[k].find(".u_b[") != std::string::npos) ref_col.push_back(static_cast<int>(k));
   if (ref_col.empty())
-    throw ModelError(b.spec->name + ": the reference has no tip displacement (u_b) to compare");
+    throw ModelError(full.spec->name + ": the reference has no tip displacement (u_b) to compare");
   double peak = 0.0;
   for (const auto& row : ref.rows) {
     double n2 = 0.0;
     for (int c : ref_col) n2 += row[c] * row[c];
     peak = std::max(peak, std::sqrt(n2));
   }
-  if (!(peak > 0.0)) throw ModelError(b.spec->name + ": the reference's tip does not move");
+  if (!(peak > 0.0)) throw ModelError(full.spec->name + ": the reference's tip does not move");
+
+  std::vector<WpVariant> variants;
+  auto add_variant = [&](const std::string& label, const std::string& modes, Built built) {
+    WpVariant v{label, modes, std::move(built), {}};
+    for (int c : ref_col) v.tip.push_back(v.built.dae.find(ref.names[c]));
+    variants.push_back(std::move(v));
+  };
+  if (entries.empty()) {
+    add_variant(modal_given ? "as set" : "full beam", "",
+                modal_given ? build(a.run.model, a.run.sets) : std::move(full));
+  } else {
+    for (const std::string& e : entries)
+      add_variant(e == "0"                  ? "full beam"
+                  : e.rfind("auto", 0) == 0 ? e
+                                            : e + " modes",
+                  e, build(a.run.model, sets_for_modes(full_sets, e)));
+  }
 
   // IDA's atol keeps the model's own ratio atol/rtol (1e-3 for the thesis models: rtol 1e-7,
   // atol 1e-10), so the point at the model's default rtol is exactly what `run` does; the tip
   // moves by tens of mm and its rotations by tenths of a radian, so atol stays below rtol·|y|
   // for every state that matters.
-  const double atol_ratio = b.spec->defaults.atol / b.spec->defaults.rtol;
+  const double atol_ratio =
+      variants[0].built.spec->defaults.atol / variants[0].built.spec->defaults.rtol;
   std::vector<WpPoint> plan;
   const std::vector<double> rtols =
       a.quick ? std::vector<double>{1e-4, 1e-8}
@@ -307,20 +377,31 @@ int bench_wp(const StudyArgs& a) {
   const std::vector<double> rk_dts =
       a.quick ? std::vector<double>{3e-5, 4e-6}
               : std::vector<double>{4e-5, 3e-5, 2.6e-5, 2e-5, 1e-5, 5e-6, 4e-6, 3e-6};
-  for (double r : rtols) plan.push_back({Method::ida, r, {}});
-  for (double h : ga_dts) plan.push_back({Method::genalpha, h, {}});
-  for (double h : rk_dts) plan.push_back({Method::rk4, h, {}});
+  for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
+    for (double r : rtols) plan.push_back({Method::ida, r, v, {}});
+    for (double h : ga_dts) plan.push_back({Method::genalpha, h, v, {}});
+    for (double h : rk_dts) plan.push_back({Method::rk4, h, v, {}});
+  }
 
   std::filesystem::create_directories(a.out_dir);
   const std::string csv_path = a.out_dir + "/wp.csv", svg_path = a.out_dir + "/wp.svg";
-  std::cout << b.spec->name << ": work-precision, t = " << base.t_start << " .. " << base.t_end
+  std::cout << full.spec->name << ": work-precision, t = " << base.t_start << " .. " << base.t_end
             << " s, dt_out " << base.dt_out << " s, " << times.size()
             << " outputs; error = max over the outputs of |u_b - u_b,ref| / max |u_b,ref| (peak "
-            << sig(peak) << " m), against the exact modal reference; wall time the median of "
+            << sig(peak)
+            << " m), against the exact modal solution of the full FE beam; wall time the median "
+               "of "
             << a.repeat << " runs (1 when the first takes over " << kRepeatLimit << " s); budget "
             << sig(budget) << " s per run\n";
-  std::cout << std::left << std::setw(9) << "method" << std::right << std::setw(9) << "param"
-            << std::setw(5) << "reps" << std::setw(10) << "wall [s]" << std::setw(9) << "steps"
+  for (const WpVariant& v : variants) {
+    std::cout << "  " << v.label << ": " << v.built.dae.size() << " unknowns for the solver";
+    for (const std::string& note : v.built.dae.structure().notes) std::cout << "; " << note;
+    std::cout << "\n";
+  }
+  const bool several = variants.size() > 1;
+  std::cout << std::left << std::setw(9) << "method" << std::right << std::setw(9) << "param";
+  if (several) std::cout << std::setw(12) << "modes";
+  std::cout << std::setw(5) << "reps" << std::setw(10) << "wall [s]" << std::setw(9) << "steps"
             << std::setw(10) << "residuals" << std::setw(8) << "Jacs" << std::setw(8) << "setups"
             << std::setw(9) << "out res" << std::setw(8) << "out Jac" << std::setw(11) << "error"
             << "  status\n";
@@ -328,6 +409,7 @@ int bench_wp(const StudyArgs& a) {
   std::vector<std::vector<double>> tip;  // per output of the first repetition
   for (std::size_t i = 0; i < plan.size(); ++i) {
     WpPoint& p = plan[i];
+    const WpVariant& variant = variants[static_cast<std::size_t>(p.variant)];
     SolverOptions o = base;
     o.method = p.method;
     if (p.method == Method::ida) {
@@ -342,7 +424,8 @@ int bench_wp(const StudyArgs& a) {
     double predicted = NAN;
     std::vector<const WpPoint*> done;
     for (std::size_t j = 0; j < i; ++j)
-      if (plan[j].method == p.method && plan[j].result.ok()) done.push_back(&plan[j]);
+      if (plan[j].method == p.method && plan[j].variant == p.variant && plan[j].result.ok())
+        done.push_back(&plan[j]);
     if (!done.empty() && p.method != Method::ida)
       predicted = done.back()->result.wall * done.back()->parameter / p.parameter;
     if (done.size() >= 2 && p.method == Method::ida)
@@ -352,12 +435,12 @@ int bench_wp(const StudyArgs& a) {
       p.result.status = "skipped: budget (predicted " + sig(predicted, 3) + " s)";
     } else {
       tip.clear();
-      p.result =
-          timed_runs(b.dae, o, a.repeat, budget, [&](double, const double* y, const double*) {
-            std::vector<double> u;
-            for (int v : sim_var) u.push_back(y[v]);
-            tip.push_back(std::move(u));
-          });
+      p.result = timed_runs(variant.built.dae, o, a.repeat, budget,
+                            [&](double, const double* y, const double*) {
+                              std::vector<double> u;
+                              for (int v : variant.tip) u.push_back(y[v]);
+                              tip.push_back(std::move(u));
+                            });
       if (p.result.ok() && tip.size() == ref.rows.size()) {
         double worst = 0.0;
         for (std::size_t k = 0; k < tip.size(); ++k) {
@@ -376,8 +459,9 @@ int bench_wp(const StudyArgs& a) {
     }
     const Timed& r = p.result;
     std::cout << std::left << std::setw(9) << method_name(p.method) << std::right << std::setw(9)
-              << sig(p.parameter, 3) << std::setw(5) << r.repetitions << std::setw(10)
-              << sig(r.wall, 3);
+              << sig(p.parameter, 3);
+    if (several) std::cout << std::setw(12) << variant.label;
+    std::cout << std::setw(5) << r.repetitions << std::setw(10) << sig(r.wall, 3);
     if (r.ok()) {
       std::cout << std::setw(9) << r.stats.steps << std::setw(10) << r.stats.residual_evals
                 << std::setw(8) << r.stats.jacobian_evals << std::setw(8) << r.stats.linear_setups
@@ -390,42 +474,54 @@ int bench_wp(const StudyArgs& a) {
   }
 
   std::ostringstream csv;
-  csv << "method,parameter_name,parameter,atol,status,repetitions,wall_s,cpu_s," << kStatsHeader
-      << ",last_step,max_tip_error_over_peak\n";
+  csv << "method,parameter_name,parameter,atol,modes,solver_unknowns,status,repetitions,wall_s,"
+         "cpu_s,"
+      << kStatsHeader << ",last_step,max_tip_error_over_peak\n";
   for (const WpPoint& p : plan) {
     const Timed& r = p.result;
+    const WpVariant& v = variants[static_cast<std::size_t>(p.variant)];
     const bool ida = p.method == Method::ida;
     csv << method_name(p.method) << "," << (ida ? "rtol" : "dt") << "," << sig(p.parameter, 6)
-        << "," << (ida ? sig(p.parameter * atol_ratio, 6) : "") << "," << csv_field(r.status) << ","
-        << r.repetitions << "," << sig(r.wall, 6) << "," << sig(r.cpu, 6) << "," << stats_fields(r)
-        << "," << (r.ok() ? sig(r.stats.last_step, 6) : "") << "," << sig(p.error, 6) << "\n";
+        << "," << (ida ? sig(p.parameter * atol_ratio, 6) : "") << "," << csv_field(v.label) << ","
+        << v.built.dae.size() << "," << csv_field(r.status) << "," << r.repetitions << ","
+        << sig(r.wall, 6) << "," << sig(r.cpu, 6) << "," << stats_fields(r) << ","
+        << (r.ok() ? sig(r.stats.last_step, 6) : "") << "," << sig(p.error, 6) << "\n";
   }
   write_file(csv_path, csv.str());
   std::cout << "wrote " << csv_path << " (" << plan.size() << " runs)\n";
 
   LogLogChart chart;
   chart.svg = svg_path;
-  chart.title = b.spec->name + ": work-precision, t_end " + sig(base.t_end) +
-                " s, against the exact modal reference";
+  chart.title = full.spec->name + ": work-precision, t_end " + sig(base.t_end) +
+                " s, against the exact modal solution of the full beam";
   chart.xlabel = "wall time [s], median";
   chart.ylabel = "max tip error / peak tip displacement";
   chart.marks_title = "failed (at its time to failure)";
-  for (Method m : {Method::ida, Method::genalpha, Method::rk4}) {
-    ScatterSeries s;
-    s.title = std::string(method_name(m)) + (m == Method::ida ? " (rtol)" : " (dt)");
-    for (const WpPoint& p : plan) {
-      if (p.method != m) continue;
-      if (p.result.ok()) {
-        s.x.push_back(p.result.wall);
-        s.y.push_back(p.error);
-        s.labels.push_back(sig(p.parameter, 2));
-      } else if (p.result.status.rfind("failed", 0) == 0) {
-        chart.marks.push_back({p.result.wall, std::string(method_name(m)) + " " +
-                                                  (m == Method::ida ? "rtol " : "dt ") +
-                                                  sig(p.parameter, 2)});
+  for (int vi = 0; vi < static_cast<int>(variants.size()); ++vi) {
+    const std::string suffix = several ? ", " + variants[static_cast<std::size_t>(vi)].label : "";
+    for (Method m : {Method::ida, Method::genalpha, Method::rk4}) {
+      ScatterSeries s;
+      s.title = std::string(method_name(m)) + (m == Method::ida ? " (rtol)" : " (dt)") + suffix;
+      if (several) {  // one colour per build, one point type and dash per method
+        s.color = vi + 1;
+        s.point = m == Method::ida ? 7 : m == Method::genalpha ? 5 : 9;
+        s.dash = m == Method::ida ? 0 : m == Method::genalpha ? 2 : 3;
       }
+      for (const WpPoint& p : plan) {
+        if (p.method != m || p.variant != vi) continue;
+        if (p.result.ok()) {
+          s.x.push_back(p.result.wall);
+          s.y.push_back(p.error);
+          // with several builds only IDA's points are labelled, or the labels would overprint
+          if (!several || m == Method::ida) s.labels.push_back(sig(p.parameter, 2));
+        } else if (p.result.status.rfind("failed", 0) == 0) {
+          chart.marks.push_back({p.result.wall, std::string(method_name(m)) + " " +
+                                                    (m == Method::ida ? "rtol " : "dt ") +
+                                                    sig(p.parameter, 2) + suffix});
+        }
+      }
+      if (!s.x.empty() || !several) chart.series.push_back(s);
     }
-    chart.series.push_back(s);
   }
   write_chart(chart, svg_path);
   return 0;

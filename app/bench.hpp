@@ -38,12 +38,17 @@ struct StudyArgs {
   std::string budget;   ///< --budget S, wall seconds per run (60)
   int repeat = 3;
   bool quick = false;  ///< few points and a short t_end (for the tests)
+  /// wp: --modes LIST, comma-separated entries 0 (the full beam), n, auto or auto:TOL; each is a
+  /// build of the model with that choice of modes, all against the full beam's reference
+  std::string modes;
 };
 
 /// Work-precision study on a scene the modal reference solves exactly (ForceXZTorqueXZ-type):
 /// IDA over rtol, generalized-α and RK4 over dt; the error of a run is the largest tip
 /// displacement error over the output history, relative to the reference's peak tip
-/// displacement. Writes DIR/wp.csv and DIR/wp.svg and prints the table.
+/// displacement. The reference is always the full FE beam's (the model without its modal
+/// choice), so a modal beam's error includes its truncation; with --modes every entry is run
+/// and charted against it. Writes DIR/wp.csv and DIR/wp.svg and prints the table.
 /// @throws ParameterError, ModelError (no reference for the scene), WriteError.
 int bench_wp(const StudyArgs& a);
 

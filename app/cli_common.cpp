@@ -30,18 +30,20 @@ bool whole_count(double v) {
   return v >= 1.0 && v <= 1e15 && v == std::floor(v);
 }
 
-std::vector<std::pair<std::string, double>> parse_sets(const std::vector<std::string>& sets) {
+std::vector<std::pair<std::string, double>> parse_sets(const ModelSpec& spec,
+                                                       const std::vector<std::string>& sets) {
   std::vector<std::pair<std::string, double>> out;
   for (const std::string& s : sets) {
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0)
       throw ParameterError("--set '" + s + "': expected NAME=VALUE");
-    const std::string value = s.substr(eq + 1);
-    double v = 0.0;
-    std::string why;
-    if (!parse_number(value, v, why))
-      throw ParameterError("--set " + s.substr(0, eq) + ": VALUE '" + value + "' " + why);
-    out.emplace_back(s.substr(0, eq), v);
+    const std::string name = s.substr(0, eq), value = s.substr(eq + 1);
+    // the parameter's words (modes=auto); an unknown name is left to resolve_params
+    const ParamSpec* param = nullptr;
+    for (const ParamSpec& p : spec.params)
+      if (p.name == name) param = &p;
+    ParamSpec plain(name, 0.0, "", "", ParamRange::between(0.0, 0.0));
+    out.emplace_back(name, parse_param_value(param ? *param : plain, value));
   }
   return out;
 }
@@ -52,7 +54,7 @@ Built build(const std::string& name, const std::vector<std::string>& sets, bool 
   for (const std::string& s : sets) given += " " + s;
   const std::string what = spec.name + (given.empty() ? "" : " (" + given.substr(1) + ")");
   g_stage = "building " + what;
-  auto model = build_model(spec, resolve_params(spec, parse_sets(sets)));
+  auto model = build_model(spec, resolve_params(spec, parse_sets(spec, sets)));
   g_stage = "assembling " + what;
   AssembleOptions options;
   options.reduce = reduce;

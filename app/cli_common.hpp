@@ -26,8 +26,10 @@ bool positive_finite(double v);
 bool finite(double v);
 bool whole_count(double v);
 
-/// "NAME=VALUE" -> {NAME, VALUE}. @throws ParameterError.
-std::vector<std::pair<std::string, double>> parse_sets(const std::vector<std::string>& sets);
+/// "NAME=VALUE" -> {NAME, VALUE}; VALUE a number or one of the parameter's words in `spec`
+/// (modes=auto). @throws ParameterError.
+std::vector<std::pair<std::string, double>> parse_sets(const ModelSpec& spec,
+                                                       const std::vector<std::string>& sets);
 
 /// A registered model, built with its parameters and assembled.
 struct Built {

@@ -102,7 +102,7 @@ int show_params(const std::string& name) {
     w_name = std::max(w_name, p.name.size());
     w_value = std::max(w_value, ff::exact_text(p.value).size());
     w_unit = std::max(w_unit, p.unit.size());
-    w_range = std::max(w_range, p.range.interval().size());
+    w_range = std::max(w_range, p.range_text().size());
   }
   auto line = [&](const std::string& n, const std::string& v, const std::string& u,
                   const std::string& r, const std::string& doc) {
@@ -113,7 +113,7 @@ int show_params(const std::string& name) {
   };
   if (!spec.params.empty()) line("name", "default", "unit", "range", "meaning");
   for (const ff::ParamSpec& p : spec.params)
-    line(p.name, ff::exact_text(p.value), p.unit, p.range.interval(), p.doc);
+    line(p.name, ff::exact_text(p.value), p.unit, p.range_text(), p.doc);
   const ff::SolverOptions& d = spec.defaults;
   std::cout << "defaults: --t-end " << ff::exact_text(d.t_end) << " --dt-out "
             << ff::exact_text(d.dt_out) << " --rtol " << ff::exact_text(d.rtol) << " --atol "
@@ -220,6 +220,8 @@ int run(const RunArgs& a) {
     if (o.method == ff::Method::genalpha) std::cout << ", rho_inf " << o.rho_inf;
     std::cout << std::endl;
   }
+  // what the components chose for the user (a modal beam's modes), as `structure` shows it
+  for (const std::string& note : b.dae.structure().notes) std::cout << "  " << note << "\n";
   const auto start = std::chrono::steady_clock::now();
   ff::SolverStats stats;
   try {
@@ -466,6 +468,9 @@ int main(int argc, char** argv) {
                      "runs of each, for the median wall time (3; 1 when a run takes over 5 s)");
   wp_cmd->add_option("--budget", wpa.budget, "wall seconds allowed per run (60)");
   wp_cmd->add_flag("--quick", wpa.quick, "a short run and few points (for tests)");
+  wp_cmd->add_option("--modes", wpa.modes,
+                     "comma-separated modal choices to compare, each against the full beam: 0 "
+                     "(full), n normal modes, auto or auto:TOL (e.g. 0,6,12,auto:1e-3)");
   auto* scaling_cmd = bench_cmd->add_subcommand(
       "scaling",
       "CPU time per simulated second against nelm (ForceXZTorqueXZ) and the number of beams "

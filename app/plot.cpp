@@ -127,7 +127,9 @@ std::string plot_loglog(const LogLogChart& chart) {
       plots.push_back(name + " using 1:2 with lines dt 2 lw 1" + t);
     } else {
       plots.push_back(name + " using 1:2 with " + (s.lines ? "linespoints" : "points") +
-                      " lw 1.5 pt 7 ps 0.8" + t);
+                      " lw 1.5 pt " + std::to_string(s.point) + " ps 0.8" +
+                      (s.color > 0 ? " lc " + std::to_string(s.color) : std::string()) +
+                      (s.dash > 0 ? " dt " + std::to_string(s.dash) : std::string()) + t);
       if (!s.labels.empty())
         plots.push_back(name + " using 1:2:3 with labels offset char 0.6,0.6 left font ',8' " +
                         "noenhanced notitle");

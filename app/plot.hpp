@@ -28,6 +28,9 @@ struct ScatterSeries {
   std::vector<std::string> labels;  ///< beside each point when not empty (e.g. "1e-06")
   bool lines = true;                ///< join the points (else points only)
   bool dashed = false;              ///< a thin dashed line without points (a fit)
+  int color = 0;                    ///< gnuplot line colour index (0: the next in turn)
+  int point = 7;                    ///< gnuplot point type (7: filled circle)
+  int dash = 0;                     ///< gnuplot dash type of the joining line (0: solid)
 };
 
 /// A point that has no y (a failed or skipped run), drawn at the chart's top edge with a cross

@@ -71,21 +71,57 @@ BeamSpec segment_of(const BeamSpec& beam, int segments) {
 
 }  // namespace
 
+struct DynBeam::Modal {
+  FlexibleBody::Params body;
+  Eigen::VectorXd frequencies;
+  std::string choice;
+  bool quasi_static = false;
+};
+
 namespace {
 
 /// The body's parameters: the segment's data, full or reduced to modes, and the start values
-/// projected on the modes; with the normal modes' frequencies.
-std::pair<FlexibleBody::Params, Eigen::VectorXd> body_params(const std::string& name,
-                                                             const DynBeam::Params& p) {
-  FlexibleBody::Params body{
-      beam_data(name, segment_of(p.beam, p.segments), p.damping, p.exact_torque_port, p.stiffening),
-      p.segments, p.q_start, p.qd_start, p.start};
-  if (p.modes == 0) return {body, Eigen::VectorXd()};
-  if (p.modes < 0)
-    throw ParameterError(name + ".modes: must be 0 (the full beam) or at least 1, got " +
+/// projected on the modes; with the normal modes' frequencies and how they were chosen.
+DynBeam::Modal body_params(const std::string& name, const DynBeam::Params& p) {
+  DynBeam::Modal out{{beam_data(name, segment_of(p.beam, p.segments), p.damping,
+                                p.exact_torque_port, p.stiffening),
+                      p.segments, p.q_start, p.qd_start, p.start},
+                     {},
+                     {}};
+  FlexibleBody::Params& body = out.body;
+  if (p.modes < 0 && p.modes != DynBeam::kAutoModes)
+    throw ParameterError(name + ".modes: must be 0 (the full beam), at least 1, or auto, got " +
                          std::to_string(p.modes));
+  if (p.quasi_static && (p.modes != 0 || p.f_max != 0.0))
+    throw ParameterError(
+        name + ".quasi_static: applies to the full beam, not with modes or f_max " + "(modes " +
+        std::to_string(p.modes) + ", f_max " + exact_text(p.f_max) +
+        " Hz): the normal modes already leave the high axial and torsion modes out");
+  if (p.modes == 0 && p.f_max == 0.0 && !p.quasi_static) return out;
+  if (p.modes != 0 && p.f_max != 0.0)
+    throw ParameterError(name + ".f_max: give either modes or f_max, not both (modes " +
+                         std::to_string(p.modes) + ", f_max " + exact_text(p.f_max) + " Hz)");
   const FlexibleData& full = *body.data;
-  const ModalBasis basis = craig_bampton_basis(full, p.modes, name);
+  ModeSelection selection;
+  ModalBasis basis;
+  if (p.quasi_static) {
+    // node j = 2 .. nelm (the interior) has dofs 6·(j − 2) + (u, v, w, θx, θy, θz)
+    std::vector<int> condensed;
+    for (int j = 0; j + 1 < p.beam.nelm; ++j) {
+      condensed.push_back(6 * j);      // axial u
+      condensed.push_back(6 * j + 3);  // torsion θx
+    }
+    basis = static_condensation_basis(full, condensed, name);
+    basis.choice = "quasi-static axial and torsion: the interior's " +
+                   std::to_string(condensed.size()) +
+                   " axial and torsion dofs condensed onto frame_b's and the bending dofs";
+  } else if (p.modes == DynBeam::kAutoModes)
+    selection.tol = p.mode_tol;
+  else if (p.modes > 0)
+    selection.count = p.modes;
+  else
+    selection.f_max = p.f_max;
+  if (!p.quasi_static) basis = craig_bampton_basis(full, selection, name);
   const int n = full.inv.n, segments = std::max(p.segments, 1);
   const int nm = static_cast<int>(basis.phi.cols());
   auto project = [&](const Eigen::VectorXd& q, const char* what) {
@@ -102,32 +138,44 @@ std::pair<FlexibleBody::Params, Eigen::VectorXd> body_params(const std::string& 
   body.q_start = project(p.q_start, "q_start");
   body.qd_start = project(p.qd_start, "qd_start");
   body.data = reduce_to_modes(full, basis, name);
-  return {body, basis.frequencies};
+  out.frequencies = basis.frequencies;
+  out.choice = basis.choice;
+  out.quasi_static = p.quasi_static;
+  if (selection.count != 0 && basis.frequencies.size() != selection.count)
+    out.choice += "; one more keeps a pair of equal frequencies whole";
+  return out;
 }
 
 }  // namespace
 
 void DynBeam::describe(std::vector<std::string>& lines) const {
-  if (frequencies_.size() == 0) return;
+  if (choice_.empty()) return;
+  if (quasi_static_) {
+    lines.push_back(name() + ": " + choice_ + ", " + std::to_string(data().inv.n) +
+                    " deformation coordinates");
+    return;
+  }
   std::ostringstream s;
   s << name() << ": modal, 6 static modes of frame_b + " << frequencies_.size()
-    << " normal modes with frame_b held (";
-  for (Eigen::Index m = 0; m < frequencies_.size(); ++m)
-    s << (m ? ", " : "") << std::setprecision(4) << frequencies_(m);
-  s << " Hz)";
-  if (frequencies_.size() != modes_asked_)
-    s << "; " << modes_asked_ << " asked, one more keeps a pair of equal frequencies whole";
+    << " normal modes with frame_b held";
+  if (frequencies_.size() > 0) {
+    s << " (";
+    for (Eigen::Index m = 0; m < frequencies_.size(); ++m)
+      s << (m ? ", " : "") << std::setprecision(4) << frequencies_(m);
+    s << " Hz)";
+  }
+  s << "; " << choice_;
   lines.push_back(s.str());
 }
 
 DynBeam::DynBeam(const std::string& name, const Params& p)
     : DynBeam(name, p, body_params(name, p)) {}
 
-DynBeam::DynBeam(const std::string& name, const Params& p,
-                 std::pair<FlexibleBody::Params, Eigen::VectorXd> body)
-    : FlexibleBody(name, body.first),
+DynBeam::DynBeam(const std::string& name, const Params& p, Modal body)
+    : FlexibleBody(name, body.body),
       beam_(p.beam),
-      frequencies_(std::move(body.second)),
-      modes_asked_(p.modes) {}
+      frequencies_(std::move(body.frequencies)),
+      choice_(std::move(body.choice)),
+      quasi_static_(body.quasi_static) {}
 
 }  // namespace flexframe

@@ -18,8 +18,15 @@
 // each segment's stays below FlexibleBody::kRotationLimit = 0.1 rad (check_solution warns); a
 // uniformly bent beam's tip is then off by about L·θ_seg²/6. segments = 1 is the thesis's beam.
 // Option `modes` (0 by default: the full FE beam): n >= 1 keeps frame_b's six static modes and n
-// normal modes per segment (components/modal.hpp); q and qd are then the 6 + n modal
-// coordinates, frame_b's dofs first.
+// normal modes per segment (components/modal.hpp); `f_max` keeps every normal mode up to that
+// frequency; modes = kAutoModes (`auto`) the fewest meeting `mode_tol`. q and qd are then the
+// modal coordinates, frame_b's six first.
+// Option `quasi_static` (with the full beam): the interior nodes' axial and torsion dofs follow
+// the others statically (Guyan condensation): the beam keeps its bending dofs, and its axial and
+// torsion motion only through frame_b's two, whose frequencies rise by the Rayleigh quotient of
+// the static shape (√3/(π/2) = 1.10 for a uniform cantilever) while the 17 kHz to 158 kHz
+// axial and torsion modes of the finer meshes are gone. q and qd are frame_b's six dofs, then
+// the interior's bending dofs.
 // Outputs: u_b[1..3] [m] and theta_b[1..3] [rad], frame_b's displacement and rotation (Cardan
 // angles x, y, z) relative to frame_a, resolved in frame_a — for segments = 1 the deformation
 // dofs themselves; for n > 1 also segment[j].u_b and segment[j].theta_b, segment j's own.
@@ -54,6 +61,11 @@ struct RayleighDamping {
 
 class DynBeam : public FlexibleBody {
  public:
+  /// Params::modes for `modes = auto`.
+  static constexpr int kAutoModes = -1;
+  /// What the constructor derives from Params: the body's parameters, the normal modes'
+  /// frequencies and how they were chosen (dyn_beam.cpp).
+  struct Modal;
   struct Params {
     BeamSpec beam;
     RayleighDamping damping;
@@ -64,8 +76,15 @@ class DynBeam : public FlexibleBody {
     int segments = 1;         ///< FFRF sub-beams in a chain, >= 1; beam.nelm elements each
     /// 0: the full FE beam; n >= 1: Craig–Bampton, frame_b's six static modes and the n lowest
     /// normal modes with frame_b held (a degenerate pair kept whole), per segment
-    /// (components/modal.hpp)
+    /// (components/modal.hpp); kAutoModes: the fewest meeting mode_tol
     int modes = 0;
+    /// > 0 (with modes = 0): a modal beam keeping every normal mode up to f_max [Hz]
+    double f_max = 0.0;
+    /// the error target of modes = kAutoModes (TruncationCheck in components/modal.hpp)
+    double mode_tol = 1e-3;
+    /// with modes = 0 and f_max = 0: the axial and torsion dofs of the interior nodes condensed
+    /// statically (static_condensation_basis in components/modal.hpp), no dynamics of their own
+    bool quasi_static = false;
     /// initial deformation and rate, 6·nelm per segment, each in its own frame_a (or empty); a
     /// modal beam starts from their mass-weighted projection on its modes
     Eigen::VectorXd q_start, qd_start;
@@ -80,11 +99,11 @@ class DynBeam : public FlexibleBody {
   void describe(std::vector<std::string>& lines) const override;
 
  private:
-  DynBeam(const std::string& name, const Params& p,
-          std::pair<FlexibleBody::Params, Eigen::VectorXd> body);
+  DynBeam(const std::string& name, const Params& p, Modal body);
   BeamSpec beam_;
   Eigen::VectorXd frequencies_;
-  int modes_asked_ = 0;
+  std::string choice_;  // how the modes were chosen
+  bool quasi_static_ = false;
 };
 
 /// The FlexibleData of a beam (or of one segment): invariants, damping, frame_b at the last node,

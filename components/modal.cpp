@@ -4,8 +4,11 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCholesky>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "core/errors.hpp"
+#include "core/text.hpp"
 
 namespace flexframe {
 
@@ -33,29 +36,32 @@ SparseMatrixd reduced(const SparseMatrixd& a, const Eigen::MatrixXd& phi, bool s
 
 }  // namespace
 
-ModalBasis craig_bampton_basis(const FlexibleData& full, int modes, const std::string& owner) {
+namespace {
+
+/// The body with frame_b held, solved once: the constraint modes and every normal mode.
+struct HeldInterior {
+  std::vector<int> boundary, interior;  // frame_b's dofs (u_b, θ_b), the rest in order
+  Eigen::MatrixXd psi;                  // ni × 6: q_i = −K_ii⁻¹·K_ib
+  Eigen::VectorXd lambda;               // ω² ascending
+  Eigen::MatrixXd vectors;              // ni × ni, M_ii-normalised
+};
+
+HeldInterior held_interior(const FlexibleData& full, const std::string& owner) {
   const int n = full.inv.n;
-  if (modes < 1 || modes > n - 6)
-    throw ParameterError(owner + ".modes: must be between 1 and " + std::to_string(n - 6) +
-                         " (the beam's deformation dofs less frame_b's six), got " +
-                         std::to_string(modes));
-  // boundary: frame_b's dofs u_b, θ_b in that order; interior: the rest, in their order
-  std::vector<int> boundary(full.u_b.begin(), full.u_b.end());
-  boundary.insert(boundary.end(), full.theta_b.begin(), full.theta_b.end());
-  std::vector<int> interior_of(n, -1), interior;
-  std::vector<bool> is_boundary(n, false);
-  for (int b : boundary) is_boundary[b] = true;
+  HeldInterior h;
+  h.boundary.assign(full.u_b.begin(), full.u_b.end());
+  h.boundary.insert(h.boundary.end(), full.theta_b.begin(), full.theta_b.end());
+  std::vector<int> interior_of(n, -1), boundary_of(n, -1);
+  for (int k = 0; k < 6; ++k) boundary_of[h.boundary[k]] = k;
   for (int j = 0; j < n; ++j)
-    if (!is_boundary[j]) {
-      interior_of[j] = static_cast<int>(interior.size());
-      interior.push_back(j);
+    if (boundary_of[j] < 0) {
+      interior_of[j] = static_cast<int>(h.interior.size());
+      h.interior.push_back(j);
     }
-  const int ni = static_cast<int>(interior.size());
+  const int ni = static_cast<int>(h.interior.size());
   // K_ii, K_ib, M_ii from the sparse matrices
   std::vector<Eigen::Triplet<double>> kii, mii;
   Eigen::MatrixXd kib = Eigen::MatrixXd::Zero(ni, 6);
-  std::vector<int> boundary_of(n, -1);
-  for (int k = 0; k < 6; ++k) boundary_of[boundary[k]] = k;
   for (int c = 0; c < n; ++c)
     for (SparseMatrixd::InnerIterator it(full.inv.K, c); it; ++it) {
       const int r = static_cast<int>(it.row());
@@ -74,38 +80,294 @@ ModalBasis craig_bampton_basis(const FlexibleData& full, int modes, const std::s
   SparseMatrixd k_ii(ni, ni), m_ii(ni, ni);
   k_ii.setFromTriplets(kii.begin(), kii.end());
   m_ii.setFromTriplets(mii.begin(), mii.end());
-
-  ModalBasis basis;
-  // constraint modes: q_i = −K_ii⁻¹·K_ib
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(k_ii);
   if (ldlt.info() != Eigen::Success)
     throw ParameterError(owner + ".modes: the stiffness with frame_b held is singular");
-  const Eigen::MatrixXd psi = -ldlt.solve(kib);
-  // fixed-interface normal modes, the lowest; a group of equal frequencies (a square section's
-  // bending pairs in y and z) is kept whole, or the one member kept would lie in a direction
-  // that rounding picks and make the beam anisotropic
+  h.psi = -ldlt.solve(kib);
   const Eigen::MatrixXd k_dense(k_ii), m_dense(m_ii);
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(k_dense, m_dense);
   if (eig.info() != Eigen::Success)
     throw ParameterError(owner + ".modes: the eigenvalue problem with frame_b held failed");
-  const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending
+  h.lambda = eig.eigenvalues();
+  h.vectors = eig.eigenvectors();
+  return h;
+}
+
+/// The `modes` lowest normal modes, and the rest of a group of equal frequencies (a square
+/// section's bending pairs in y and z): the one member kept would lie in a direction that
+/// rounding picks and make the beam anisotropic.
+int keep_groups_whole(const HeldInterior& h, int modes) {
+  const int ni = static_cast<int>(h.lambda.size());
   int kept = modes;
-  while (kept < ni && lambda(kept) - lambda(kept - 1) <= 1e-8 * std::abs(lambda(kept))) ++kept;
+  while (kept > 0 && kept < ni &&
+         h.lambda(kept) - h.lambda(kept - 1) <= 1e-8 * std::abs(h.lambda(kept)))
+    ++kept;
+  return kept;
+}
+
+double hertz(double lambda) {
+  return std::sqrt(std::max(0.0, lambda)) / (2.0 * kPi);
+}
+
+/// The basis of the six constraint modes and the `kept` lowest normal modes.
+ModalBasis basis_of(const FlexibleData& full, const HeldInterior& h, int kept) {
+  const int n = full.inv.n, ni = static_cast<int>(h.interior.size());
+  ModalBasis basis;
   basis.phi = Eigen::MatrixXd::Zero(n, 6 + kept);
   for (int k = 0; k < 6; ++k) {
-    basis.phi(boundary[k], k) = 1.0;
-    for (int i = 0; i < ni; ++i) basis.phi(interior[i], k) = psi(i, k);
+    basis.phi(h.boundary[k], k) = 1.0;
+    for (int i = 0; i < ni; ++i) basis.phi(h.interior[i], k) = h.psi(i, k);
   }
   basis.frequencies.resize(kept);
   for (int m = 0; m < kept; ++m) {
-    basis.frequencies(m) = std::sqrt(std::max(0.0, lambda(m))) / (2.0 * kPi);
+    basis.frequencies(m) = hertz(h.lambda(m));
     // scaled to a largest entry of 1 (1 m or 1 rad), so that the modal coordinate is the mode's
     // peak displacement and the solver's absolute tolerance keeps its meaning
-    const Eigen::VectorXd v = eig.eigenvectors().col(m);
+    const Eigen::VectorXd v = h.vectors.col(m);
     Eigen::Index peak = 0;
     v.cwiseAbs().maxCoeff(&peak);
-    for (int i = 0; i < ni; ++i) basis.phi(interior[i], 6 + m) = v(i) / v(peak);
+    for (int i = 0; i < ni; ++i) basis.phi(h.interior[i], 6 + m) = v(i) / v(peak);
   }
+  return basis;
+}
+
+std::string short_number(double v) {
+  std::ostringstream s;
+  s << std::setprecision(2) << v;
+  return s.str();
+}
+
+}  // namespace
+
+TruncationCheck::TruncationCheck(const FlexibleData& full) : full_(full) {
+  const FlexibleInvariants& I = full.inv;
+  const int n = I.n;
+  for (int k = 0; k < 3; ++k) {
+    tip_[k] = full.u_b[k];
+    tip_[3 + k] = full.theta_b[k];
+  }
+  const double length = full.p0_b.norm() > 0.0 ? full.p0_b.norm() : 1.0;
+  w_ << 1.0, 1.0, 1.0, length, length, length;
+  // the load cases: frame_b's six unit loads, then the inertia loads of α and ż along each axis
+  // (the elastic residual's ∫ρ·Sᵀ·ā for ā = α, and ā = ż × ū0 with G_r's rotary term)
+  loads_ = Eigen::MatrixXd::Zero(n, 12);
+  for (int k = 0; k < 6; ++k) loads_(tip_[k], k) = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    loads_.col(6 + k) = I.Sbar.row(k).transpose();
+    const Mat3d z = skew<double>(Vec3d::Unit(k));
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
+    for (int l = 0; l < 3; ++l)
+      for (int m = 0; m < 3; ++m) f += z(l, m) * I.US[3 * m + l].transpose();
+    if (I.Gr.size() != 0) f += I.Gr.row(k).transpose();
+    loads_.col(9 + k) = f;
+  }
+  Eigen::SimplicialLDLT<SparseMatrixd> ldlt(I.K);
+  static_full_ = ldlt.solve(loads_);
+  tip_full_.resize(6, loads_.cols());
+  for (int k = 0; k < 6; ++k) tip_full_.row(k) = w_(k) * static_full_.row(tip_[k]);
+  energy_full_ = loads_.cwiseProduct(static_full_).colwise().sum().transpose();  // ‖u‖²_K
+  // each case's scale: the largest tip response in its family (the three forces, the three
+  // torques, the three accelerations, the three angular accelerations), so that the axial tip
+  // displacement, a thousandth of the bending one under the same force, is not asked to be
+  // resolved to mode_tol of itself
+  scale_.resize(loads_.cols());
+  energy_scale_.resize(loads_.cols());
+  for (Eigen::Index c = 0; c < loads_.cols(); ++c) {
+    const Eigen::Index first = 3 * (c / 3);
+    scale_(c) = tip_full_.middleCols(first, 3).colwise().norm().maxCoeff();
+    energy_scale_(c) = energy_full_.segment(first, 3).maxCoeff();
+  }
+  // the body's own modes, frame_b free, and their damping ratios ζ_j = φ_jᵀ·C·φ_j / (2·ω_j)
+  const Eigen::MatrixXd k_dense(I.K), m_dense(I.mff);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(k_dense, m_dense);
+  const Eigen::MatrixXd& phi = eig.eigenvectors();  // mass-normalised
+  omega_ = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  m_phi_ = I.mff * phi;
+  const Eigen::MatrixXd participation = phi.transpose() * loads_;  // φ_jᵀ·f
+  share_ = Eigen::VectorXd::Zero(n);
+  overshoot_ = Eigen::VectorXd::Zero(n);
+  span_ = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    if (!(omega_(j) > 0.0)) continue;
+    const double zeta =
+        full.C.size() != 0 ? phi.col(j).dot(full.C * phi.col(j)) / (2.0 * omega_(j)) : 0.0;
+    overshoot_(j) = zeta < 1.0 ? std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta)) : 0.0;
+    // the phase a frequency error acts over: max over t of ω·t·e^(−ζ·ω·t) = 1/(e·ζ), an
+    // undamped mode taken to ring for kRingingPeriods periods
+    span_(j) =
+        std::min(1.0 / (std::exp(1.0) * std::max(zeta, 1e-300)), 2.0 * kPi * kRingingPeriods);
+    Eigen::Matrix<double, 6, 1> tip;
+    for (int k = 0; k < 6; ++k) tip(k) = w_(k) * phi(tip_[k], j);
+    for (Eigen::Index c = 0; c < loads_.cols(); ++c)
+      if (scale_(c) > 0.0)
+        share_(j) = std::max(share_(j), std::abs(participation(j, c)) * tip.norm() /
+                                            (omega_(j) * omega_(j) * scale_(c)));
+  }
+}
+
+TruncationEstimate TruncationCheck::estimate(const Eigen::MatrixXd& phi) const {
+  const FlexibleInvariants& I = full_.inv;
+  const Eigen::MatrixXd k = phi.transpose() * (I.K * phi), m = phi.transpose() * (I.mff * phi);
+  TruncationEstimate e;
+  // static correction: the energy-norm error of the reduced static responses, ‖u − Φ·η‖_K
+  // (formed from the difference: fᵀ·u − fᵀ·u_r, equal in exact arithmetic for Galerkin's η,
+  // would leave a floor of √(rounding) ≈ 1e-6)
+  const Eigen::MatrixXd eta = k.ldlt().solve(phi.transpose() * loads_);
+  const Eigen::MatrixXd d = static_full_ - phi * eta;
+  const Eigen::MatrixXd k_d = I.K * d;
+  for (Eigen::Index c = 0; c < loads_.cols(); ++c) {
+    if (!(energy_scale_(c) > 0.0)) continue;
+    const double missing = std::max(0.0, d.col(c).dot(k_d.col(c)));
+    e.static_error = std::max(e.static_error, std::sqrt(missing / energy_scale_(c)));
+  }
+  // frequency: each mode of the full body against the reduced mode, or group of equal ones,
+  // that carries most of it (the modal assurance criterion, mass-normalised both)
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(k, m);
+  const Eigen::VectorXd reduced = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  const Eigen::MatrixXd overlap = m_phi_.transpose() * (phi * eig.eigenvectors());  // N × r
+  const Eigen::Index r = reduced.size();
+  std::vector<Eigen::Index> group_start;  // reduced modes of equal frequency, 1e-6
+  for (Eigen::Index g = 0; g < r; ++g)
+    if (g == 0 || reduced(g) - reduced(g - 1) > 1e-6 * reduced(g)) group_start.push_back(g);
+  group_start.push_back(r);
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j < omega_.size(); ++j) {
+    if (!(share_(j) > 0.0)) continue;
+    double mac = 0.0, epsilon = 1.0;
+    for (std::size_t g = 0; g + 1 < group_start.size(); ++g) {
+      double sum = 0.0;
+      for (Eigen::Index i = group_start[g]; i < group_start[g + 1]; ++i)
+        sum += overlap(j, i) * overlap(j, i);
+      if (sum > mac) {
+        mac = sum;
+        epsilon = std::abs(reduced(group_start[g]) - omega_(j)) / omega_(j);
+      }
+    }
+    // a frequency error drifts the phase of the mode's oscillation over its span, a shape
+    // error leaves part of its oscillation out; either error at most twice the share
+    const double contribution =
+        share_(j) * std::min(2.0, epsilon * span_(j) + overshoot_(j) * std::max(0.0, 1.0 - mac));
+    e.frequency_error += contribution;
+    if (contribution > worst) {
+      worst = contribution;
+      e.worst_mode = static_cast<int>(j);
+      e.worst_frequency = omega_(j) / (2.0 * kPi);
+    }
+  }
+  return e;
+}
+
+ModalBasis craig_bampton_basis(const FlexibleData& full, int modes, const std::string& owner) {
+  ModeSelection s;
+  s.count = modes;
+  return craig_bampton_basis(full, s, owner);
+}
+
+ModalBasis craig_bampton_basis(const FlexibleData& full, const ModeSelection& selection,
+                               const std::string& owner) {
+  const int n = full.inv.n, most = n - 6;
+  const int given = (selection.count != 0) + (selection.f_max != 0.0) + (selection.tol != 0.0);
+  if (given != 1)
+    throw ParameterError(owner + ".modes: give one of modes = n, f_max or modes = auto with " +
+                         "mode_tol (modes " + std::to_string(selection.count) + ", f_max " +
+                         exact_text(selection.f_max) + ", mode_tol " + exact_text(selection.tol) +
+                         ")");
+  if (selection.count != 0 && (selection.count < 1 || selection.count > most))
+    throw ParameterError(owner + ".modes: must be between 1 and " + std::to_string(most) +
+                         " (the beam's deformation dofs less frame_b's six), got " +
+                         std::to_string(selection.count));
+  if (selection.f_max != 0.0 && !(selection.f_max > 0.0 && std::isfinite(selection.f_max)))
+    throw ParameterError(owner + ".f_max: must be a positive finite frequency [Hz], got " +
+                         exact_text(selection.f_max));
+  if (selection.tol != 0.0 && !(selection.tol > 0.0 && selection.tol < 1.0))
+    throw ParameterError(owner + ".mode_tol: must lie in (0, 1), got " + exact_text(selection.tol));
+  const HeldInterior h = held_interior(full, owner);
+  const int ni = static_cast<int>(h.lambda.size());
+  if (selection.count != 0) {
+    ModalBasis b = basis_of(full, h, keep_groups_whole(h, selection.count));
+    b.choice = "modes = " + std::to_string(selection.count);
+    return b;
+  }
+  if (selection.f_max != 0.0) {
+    int kept = 0;
+    while (kept < ni && hertz(h.lambda(kept)) <= selection.f_max) ++kept;
+    ModalBasis b = basis_of(full, h, keep_groups_whole(h, kept));
+    b.choice = "f_max = " + exact_text(selection.f_max) + " Hz";
+    return b;
+  }
+  // auto: the fewest normal modes (groups whole) meeting both criteria
+  const TruncationCheck check(full);
+  ModalBasis b;
+  for (int asked = 1, kept = 0; asked <= ni; asked = kept + 1) {
+    kept = keep_groups_whole(h, asked);
+    b = basis_of(full, h, kept);
+    b.estimate = check.estimate(b.phi);
+    if (b.estimate.static_error <= selection.tol && b.estimate.frequency_error <= selection.tol)
+      break;
+  }
+  b.choice = "modes = auto, mode_tol " + exact_text(selection.tol) + ": static correction " +
+             short_number(b.estimate.static_error) + ", frequency " +
+             short_number(b.estimate.frequency_error);
+  if (b.estimate.worst_mode >= 0)
+    b.choice += " (body mode " + std::to_string(b.estimate.worst_mode + 1) + ", " +
+                short_number(b.estimate.worst_frequency) + " Hz)";
+  if (b.phi.cols() - 6 == ni) b.choice += "; every normal mode was needed";
+  return b;
+}
+
+ModalBasis static_condensation_basis(const FlexibleData& full, const std::vector<int>& condensed,
+                                     const std::string& owner) {
+  const int n = full.inv.n;
+  std::vector<int> condensed_of(n, -1), retained;
+  for (int c : condensed) {
+    if (c < 0 || c >= n || condensed_of[c] >= 0)
+      throw ParameterError(owner + ".quasi_static: dof " + std::to_string(c) +
+                           " is outside the body or given twice");
+    condensed_of[c] = 0;
+  }
+  for (int k = 0; k < 3; ++k)
+    for (int b : {full.u_b[k], full.theta_b[k]})
+      if (condensed_of[b] >= 0)
+        throw ParameterError(owner + ".quasi_static: frame_b's dof " + std::to_string(b) +
+                             " cannot be condensed (it carries the port)");
+  retained.assign(full.u_b.begin(), full.u_b.end());
+  retained.insert(retained.end(), full.theta_b.begin(), full.theta_b.end());
+  std::vector<bool> is_b(n, false);
+  for (int b : retained) is_b[b] = true;
+  for (int j = 0; j < n; ++j)
+    if (!is_b[j] && condensed_of[j] < 0) retained.push_back(j);
+  int nc = 0;
+  for (int j = 0; j < n; ++j)
+    if (condensed_of[j] >= 0) condensed_of[j] = nc++;
+  std::vector<int> retained_of(n, -1);
+  for (std::size_t r = 0; r < retained.size(); ++r) retained_of[retained[r]] = static_cast<int>(r);
+  const int nr = static_cast<int>(retained.size());
+  std::vector<Eigen::Triplet<double>> kcc, kcr;
+  for (int c = 0; c < n; ++c)
+    for (SparseMatrixd::InnerIterator it(full.inv.K, c); it; ++it) {
+      const int r = static_cast<int>(it.row());
+      if (condensed_of[r] < 0) continue;
+      if (condensed_of[c] >= 0)
+        kcc.emplace_back(condensed_of[r], condensed_of[c], it.value());
+      else
+        kcr.emplace_back(condensed_of[r], retained_of[c], it.value());
+    }
+  SparseMatrixd k_cc(nc, nc), k_cr(nc, nr);
+  k_cc.setFromTriplets(kcc.begin(), kcc.end());
+  k_cr.setFromTriplets(kcr.begin(), kcr.end());
+  ModalBasis basis;
+  basis.phi = Eigen::MatrixXd::Zero(n, nr);
+  for (int r = 0; r < nr; ++r) basis.phi(retained[r], r) = 1.0;
+  if (nc > 0) {
+    Eigen::SimplicialLDLT<SparseMatrixd> ldlt(k_cc);
+    if (ldlt.info() != Eigen::Success)
+      throw ParameterError(owner +
+                           ".quasi_static: the stiffness of the condensed dofs is singular");
+    const Eigen::MatrixXd response = -ldlt.solve(Eigen::MatrixXd(k_cr));
+    for (int j = 0; j < n; ++j)
+      if (condensed_of[j] >= 0) basis.phi.row(j) = response.row(condensed_of[j]);
+  }
+  basis.choice = "quasi-static: " + std::to_string(nc) + " dofs condensed";
   return basis;
 }
 
@@ -143,6 +405,7 @@ Eigen::VectorXd modal_coordinates(const FlexibleData& full, const ModalBasis& ba
     eta(k) = q(full.u_b[k]);
     eta(3 + k) = q(full.theta_b[k]);
   }
+  if (nm == 0) return eta;  // static modes only (f_max below every normal mode)
   const Eigen::MatrixXd normal = basis.phi.rightCols(nm);
   const Eigen::VectorXd rest = q - basis.phi.leftCols(6) * eta.head(6);
   const Eigen::MatrixXd m_normal = full.inv.mff * normal;

@@ -27,6 +27,61 @@ std::string ParamRange::interval() const {
   return (lo_open ? "(" : "[") + exact_text(lo) + ", " + exact_text(hi) + "]";
 }
 
+std::string ParamSpec::range_text() const {
+  std::string s = range.interval();
+  for (const Word& w : words) s += ", " + w.word + " = " + exact_text(w.value);
+  return s;
+}
+
+double parse_param_value(const ParamSpec& spec, const std::string& text) {
+  for (const ParamSpec::Word& w : spec.words)
+    if (text == w.word) return w.value;
+  double v = 0.0;
+  std::string why;
+  if (!parse_number(text, v, why)) {
+    std::string words;
+    for (const ParamSpec::Word& w : spec.words) words += (words.empty() ? "" : ", ") + w.word;
+    throw ParameterError("--set " + spec.name + ": VALUE '" + text + "' " + why +
+                         (words.empty() ? "" : " (nor " + words + ")"));
+  }
+  return v;
+}
+
+std::vector<ParamSpec> modal_param_specs() {
+  return {{"modes",
+           0.0,
+           "1",
+           "0: the full FE beam; n >= 1: frame_b's 6 static modes and n normal modes "
+           "(Craig-Bampton); auto: the fewest meeting mode_tol",
+           ParamRange::count(-1, 6000),
+           {{"auto", -1.0}}},
+          {"f_max", 0.0, "Hz",
+           "> 0, with modes = 0: a modal beam keeping every normal mode (frame_b held) up to f_max",
+           ParamRange::between(0.0, 1e9)},
+          {"quasi_static", 0.0, "1",
+           "1, with modes = 0: the interior's axial and torsion dofs condensed statically (no "
+           "dynamics of their own)",
+           ParamRange::count(0, 1)},
+          {"mode_tol", 1e-3, "1",
+           "modes = auto: tip error target, relative, of the static-correction and frequency "
+           "criteria",
+           ParamRange::between(1e-12, 0.5)}};
+}
+
+ModalChoice modal_choice(const ParamValues& p) {
+  ModalChoice c;
+  c.modes = p.count("modes");
+  c.f_max = p("f_max");
+  c.mode_tol = p("mode_tol");
+  c.quasi_static = p.count("quasi_static") == 1;
+  if (c.f_max != 0.0 && c.modes != 0)
+    p.reject("f_max", "is a choice of modes of its own: give it with modes = 0 (modes = " +
+                          exact_text(c.modes) + ")");
+  if (c.mode_tol != 1e-3 && c.modes != -1)
+    p.reject("mode_tol", "applies to modes = auto only (modes = " + exact_text(c.modes) + ")");
+  return c;
+}
+
 double ParamValues::operator()(const std::string& name) const {
   auto it = v_.find(name);
   if (it == v_.end()) throw ParameterError(name + ": the model declares no such parameter");

@@ -37,17 +37,28 @@ struct ParamRange {
 };
 
 struct ParamSpec {
-  ParamSpec(std::string name, double value, std::string unit, std::string doc, ParamRange range)
+  /// A word that `--set` accepts for the parameter, standing for a value inside its range
+  /// (`modes=auto` for −1).
+  struct Word {
+    std::string word;
+    double value;
+  };
+  ParamSpec(std::string name, double value, std::string unit, std::string doc, ParamRange range,
+            std::vector<Word> words = {})
       : name(std::move(name)),
         value(value),
         unit(std::move(unit)),
         doc(std::move(doc)),
-        range(range) {}
+        range(range),
+        words(std::move(words)) {}
   std::string name;
   double value;  ///< default
   std::string unit;
   std::string doc;  ///< one line of meaning
   ParamRange range;
+  std::vector<Word> words;
+  /// The range and the words: "-1..6000 whole, auto = -1".
+  std::string range_text() const;
 };
 
 /// Parameter values of one build, by name; checked against their ranges by resolve_params().
@@ -84,6 +95,23 @@ struct ModelSpec {
 /// rigid model runs in milliseconds, so the accuracy is cheap
 /// (tests/models/default_tolerance_test.cpp).
 SolverOptions rigid_model_defaults(double t_end, double dt_out);
+
+/// The modal-beam parameters of every beam model: `modes` (0: the full FE beam; n; or `auto`),
+/// `f_max` [Hz], `quasi_static` and `mode_tol` (components/dyn_beam.hpp, components/modal.hpp).
+std::vector<ParamSpec> modal_param_specs();
+/// Those parameters' values, checked together: f_max only with modes = 0, a mode_tol other than
+/// its default only with modes = auto. `modes` is DynBeam::kAutoModes (−1) for auto.
+struct ModalChoice {
+  int modes = 0;
+  double f_max = 0.0, mode_tol = 1e-3;
+  bool quasi_static = false;
+};
+ModalChoice modal_choice(const ParamValues& p);
+
+/// The value of `text` for parameter `spec`: one of its words, or a number.
+/// @throws ParameterError naming the parameter and what it accepts ("--set modes: VALUE 'x' is
+///   not a number (nor auto)").
+double parse_param_value(const ParamSpec& spec, const std::string& text);
 
 /// Every registered model, in the order `flexframe list` shows them.
 const std::vector<ModelSpec>& models();

@@ -43,7 +43,11 @@ void build_spin_up(Model& m, const ParamValues& p) {
   DynBeam::Params b;
   b.beam.L = p("L") / k;
   b.beam.nelm = p.count("nelm");
-  b.modes = p.count("modes");
+  const ModalChoice modal = modal_choice(p);
+  b.modes = modal.modes;
+  b.f_max = modal.f_max;
+  b.mode_tol = modal.mode_tol;
+  b.quasi_static = modal.quasi_static;
   b.beam.E = p("E");
   b.beam.G = p("G");
   b.beam.rho = p("rho");
@@ -80,40 +84,39 @@ ModelSpec spin_up_spec() {
   o.dt_out = 0.05;
   o.rtol = 1e-6;
   o.atol = 1e-8;
-  return {"SpinUpBeam",
-          "a clamped beam on a hub spun up about z to Omega over T (Kane, Ryan and Banerjee "
-          "1987), with or without geometric stiffening; a chain of `segments` beams",
-          {{"Omega", 6.0, "rad/s", "final spin rate of the hub", ParamRange::between(-1e4, 1e4)},
-           {"T", 15.0, "s", "duration of the spin-up", ParamRange::positive(1e6)},
-           {"L", 8.0, "m", "beam length", ParamRange::between(1e-6, 1e3)},
-           {"h", kKaneH, "m", "section height (along y, in the plane of rotation)",
-            ParamRange::between(1e-6, 10.0)},
-           {"w", kKaneW, "m", "section width (along z)", ParamRange::between(1e-6, 10.0)},
-           {"E", 6.8952e10, "Pa", "Young's modulus", ParamRange::between(1.0, 1e13)},
-           {"G", 2.652e10, "Pa", "shear modulus (E/2.6, ν = 0.3)", ParamRange::between(1.0, 1e13)},
-           {"rho", 2766.7, "kg/m3", "density", ParamRange::between(1e-3, 1e5)},
-           {"nelm", 10.0, "1", "beam elements per segment", ParamRange::count(1, 1000)},
-           {"segments", 1.0, "1", "beams in the chain (1: one beam named beam)",
-            ParamRange::count(1, 1000)},
-           {"modes", 0.0, "1",
-            "0: the full FE beam; n >= 1: frame_b's 6 static modes and n normal modes "
-            "(Craig-Bampton)",
-            ParamRange::count(0, 6000)},
-           {"material_damping", 1.0, "1",
-            "1: strain-rate damping C = a2*K, zeta at the first bending mode (a material "
-            "property); 0: the thesis's Rayleigh fit relative to frame_a, zeta at the first "
-            "bending and first torsion modes",
-            ParamRange::count(0, 1)},
-           {"stiffening", 1.0, "1", "geometric stiffening of each beam (1) or not (0)",
-            ParamRange::count(0, 1)},
-           // Kane's beam is undamped. 0.5 % at the first mode lets transients decay (over
-           // 1/(ζ·ω1) ≈ 70 s) without changing the quasi-static lag of the smooth spin-up, and
-           // damps the axial and higher bending modes (ζ_i = ζ·ω_i/ω1) that BDF need not resolve
-           {"zeta", 0.005, "1",
-            "damping ratio at the first bending mode (and first torsion, material_damping = 0)",
-            ParamRange::between(0.0, 10.0)}},
-          o,
-          build_spin_up};
+  ModelSpec spec{
+      "SpinUpBeam",
+      "a clamped beam on a hub spun up about z to Omega over T (Kane, Ryan and Banerjee "
+      "1987), with or without geometric stiffening; a chain of `segments` beams",
+      {{"Omega", 6.0, "rad/s", "final spin rate of the hub", ParamRange::between(-1e4, 1e4)},
+       {"T", 15.0, "s", "duration of the spin-up", ParamRange::positive(1e6)},
+       {"L", 8.0, "m", "beam length", ParamRange::between(1e-6, 1e3)},
+       {"h", kKaneH, "m", "section height (along y, in the plane of rotation)",
+        ParamRange::between(1e-6, 10.0)},
+       {"w", kKaneW, "m", "section width (along z)", ParamRange::between(1e-6, 10.0)},
+       {"E", 6.8952e10, "Pa", "Young's modulus", ParamRange::between(1.0, 1e13)},
+       {"G", 2.652e10, "Pa", "shear modulus (E/2.6, ν = 0.3)", ParamRange::between(1.0, 1e13)},
+       {"rho", 2766.7, "kg/m3", "density", ParamRange::between(1e-3, 1e5)},
+       {"nelm", 10.0, "1", "beam elements per segment", ParamRange::count(1, 1000)},
+       {"segments", 1.0, "1", "beams in the chain (1: one beam named beam)",
+        ParamRange::count(1, 1000)},
+       {"material_damping", 1.0, "1",
+        "1: strain-rate damping C = a2*K, zeta at the first bending mode (a material "
+        "property); 0: the thesis's Rayleigh fit relative to frame_a, zeta at the first "
+        "bending and first torsion modes",
+        ParamRange::count(0, 1)},
+       {"stiffening", 1.0, "1", "geometric stiffening of each beam (1) or not (0)",
+        ParamRange::count(0, 1)},
+       // Kane's beam is undamped. 0.5 % at the first mode lets transients decay (over
+       // 1/(ζ·ω1) ≈ 70 s) without changing the quasi-static lag of the smooth spin-up, and
+       // damps the axial and higher bending modes (ζ_i = ζ·ω_i/ω1) that BDF need not resolve
+       {"zeta", 0.005, "1",
+        "damping ratio at the first bending mode (and first torsion, material_damping = 0)",
+        ParamRange::between(0.0, 10.0)}},
+      o,
+      build_spin_up};
+  for (ParamSpec& m : modal_param_specs()) spec.params.push_back(std::move(m));
+  return spec;
 }
 
 }  // namespace flexframe

@@ -28,7 +28,7 @@ constexpr double kPi = 3.14159265358979323846;
 /// torque port) for every other beam model.
 std::vector<ParamSpec> beam_params(bool modern) {
   const bool material_damping = modern;
-  return {
+  std::vector<ParamSpec> params = {
       {"L", 1.0, "m", "beam length", ParamRange::between(1e-6, 1e3)},
       {"h", 0.05, "m", "section height (along y)", ParamRange::between(1e-6, 10.0)},
       {"w", 0.05, "m", "section width (along z)", ParamRange::between(1e-6, 10.0)},
@@ -39,9 +39,6 @@ std::vector<ParamSpec> beam_params(bool modern) {
       {"segments", 1.0, "1",
        "FFRF sub-beams of L/segments in a chain, for large rotations (each keeps |θ| < 0.1 rad)",
        ParamRange::count(1, 1000)},
-      {"modes", 0.0, "1",
-       "0: the full FE beam; n >= 1: frame_b's 6 static modes and n normal modes (Craig-Bampton)",
-       ParamRange::count(0, 6000)},
       {"material_damping", material_damping ? 1.0 : 0.0, "1",
        "1: strain-rate damping C = a2*K, zeta at f1 (a material property); 0: the thesis's "
        "Rayleigh C = a1*m_ff + a2*K relative to frame_a, zeta at f1 and f2",
@@ -66,6 +63,9 @@ std::vector<ParamSpec> beam_params(bool modern) {
        ParamRange::positive(1e9)},
       {"scale", 1.0, "1", "factor on every load (for the proportionality tests)",
        ParamRange::between(-1e3, 1e3)}};
+  // after the beam's own: the modal choice
+  for (ParamSpec& m : modal_param_specs()) params.push_back(std::move(m));
+  return params;
 }
 
 DynBeam::Params beam_from(const ParamValues& p, double length_factor = 1.0, int nelm = 0) {
@@ -73,7 +73,11 @@ DynBeam::Params beam_from(const ParamValues& p, double length_factor = 1.0, int 
   b.beam.L = p("L") * length_factor;
   b.beam.nelm = nelm > 0 ? nelm : p.count("nelm");
   b.segments = p.count("segments");
-  b.modes = p.count("modes");
+  const ModalChoice modal = modal_choice(p);
+  b.modes = modal.modes;
+  b.f_max = modal.f_max;
+  b.mode_tol = modal.mode_tol;
+  b.quasi_static = modal.quasi_static;
   b.beam.E = p("E");
   b.beam.G = p("G");
   b.beam.rho = p("rho");

@@ -130,6 +130,22 @@ TEST(Cli, BadValuesAndUnknownModelsAreExplained) {
   EXPECT_NE(flexframe("run Pendulum --t-end -1").status, 0);
 }
 
+TEST(Cli, AutoModesRunAndReportTheModesKept) {
+  // the command, shortened in time: the run reports the modes `auto` kept and why
+  const Output o =
+      flexframe("run ForceXZTorqueXZ --set modes=auto --set mode_tol=1e-3 --t-end 0.002 --out " +
+                test::scratch(".csv"));
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_THAT(
+      o.out, AllOf(HasSubstr("beam: modal, 6 static modes of frame_b + "),
+                   HasSubstr("modes = auto, mode_tol 0.001: static correction"), HasSubstr(" Hz")));
+  const Output bad = flexframe("structure ForceXZTorqueXZ --set modes=automatic");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.err, AllOf(HasSubstr("--set modes: VALUE 'automatic'"), HasSubstr("(nor auto)")));
+  EXPECT_THAT(flexframe("params ForceXZTorqueXZ").out,
+              AllOf(HasSubstr("auto = -1"), HasSubstr("f_max"), HasSubstr("mode_tol")));
+}
+
 TEST(Cli, StaticSolveOfADampedPendulum) {
   const Output o = flexframe("static Pendulum --set phi0=30 --set d=1");
   ASSERT_EQ(o.status, 0) << o.err;

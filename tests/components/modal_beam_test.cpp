@@ -1,9 +1,11 @@
 // The modal DynBeam (components/modal.hpp): Craig–Bampton with frame_b's six static modes and n
 // normal modes with frame_b held. Checked against the full FE beam it reduces: statics exactly,
 // frequencies from above (Rayleigh–Ritz), the tip history under the thesis's step load.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "components/dyn_beam.hpp"
@@ -180,6 +182,205 @@ TEST(ModalBeam, AStartedFreeBeamStartsFromItsProjection) {
   const auto tb = test::simulate_into_memory(b.dae, o);
   for (const char* name : kTip)
     EXPECT_NEAR(tb(name, 0), ta(name, 0), 1e-9 * (1e-3 + std::abs(ta(name, 0)))) << name;
+}
+
+TEST(ModalBeam, FMaxKeepsEveryNormalModeUpToIt) {
+  // the held interior's frequencies from a basis of many modes; f_max keeps exactly those
+  // at or below it (3000 Hz lies between the 11th, 2854 Hz, and the 12th, 3492 Hz, at nelm 40)
+  BeamSpec spec;
+  spec.nelm = 40;
+  const auto full = beam_data("beam", spec, {});
+  const Eigen::VectorXd all = craig_bampton_basis(*full, 40, "beam").frequencies;
+  for (double f_max : {300.0, 3000.0}) {
+    ModeSelection s;
+    s.f_max = f_max;
+    const ModalBasis b = craig_bampton_basis(*full, s, "beam");
+    const Eigen::Index kept = b.frequencies.size();
+    ASSERT_GT(kept, 0);
+    ASSERT_LT(kept, all.size());
+    EXPECT_LE(b.frequencies(kept - 1), f_max);
+    EXPECT_GT(all(kept), f_max) << "f_max " << f_max;
+    EXPECT_EQ(b.phi.cols(), 6 + kept);
+  }
+  // below the first normal mode: frame_b's six static modes alone
+  ModeSelection low;
+  low.f_max = 10.0;
+  EXPECT_EQ(craig_bampton_basis(*full, low, "beam").phi.cols(), 6);
+}
+
+TEST(ModalBeam, AutoIsTheFewestModesMeetingBothCriteria) {
+  // the chosen basis meets mode_tol on both estimates; the next smaller one (a pair of equal
+  // frequencies counting as one step) misses it on one of them; a looser target keeps fewer
+  BeamSpec spec;
+  spec.nelm = 20;
+  const auto full = beam_data("beam", spec, RayleighDamping::from_ratio(0.11771, 41.13, 712.8));
+  const TruncationCheck check(*full);
+  Eigen::Index previous = 1 << 30;
+  for (double tol : {1e-3, 1e-2, 1e-1}) {
+    ModeSelection s;
+    s.tol = tol;
+    const ModalBasis b = craig_bampton_basis(*full, s, "beam");
+    const int kept = static_cast<int>(b.frequencies.size());
+    EXPECT_LE(b.estimate.static_error, tol);
+    EXPECT_LE(b.estimate.frequency_error, tol);
+    const TruncationEstimate again = check.estimate(b.phi);
+    EXPECT_DOUBLE_EQ(again.frequency_error, b.estimate.frequency_error);
+    int smaller = kept - 1;
+    while (smaller >= 1 && craig_bampton_basis(*full, smaller, "beam").frequencies.size() >= kept)
+      --smaller;
+    if (smaller >= 1) {
+      const TruncationEstimate e = check.estimate(craig_bampton_basis(*full, smaller, "beam").phi);
+      EXPECT_TRUE(e.static_error > tol || e.frequency_error > tol)
+          << "tol " << tol << ": " << smaller << " modes would do";
+    }
+    EXPECT_LT(kept, previous) << "tol " << tol;
+    previous = kept;
+  }
+  // frame_b's own loads are carried exactly by the static modes: with every normal mode the
+  // estimates vanish (to rounding)
+  const TruncationEstimate all =
+      check.estimate(craig_bampton_basis(*full, full->inv.n - 6, "beam").phi);
+  EXPECT_LT(all.static_error, 1e-6);
+  EXPECT_LT(all.frequency_error, 1e-6);
+}
+
+TEST(ModalBeam, AutoMeetsItsTargetOnTheTipHistory) {
+  // ForceXZTorqueXZ (the thesis's damping, nelm 20), 0.05 s of the step response against the
+  // full beam at the same tight tolerance: the tip's translation and twist stay within mode_tol
+  // of their peaks. The estimate is an upper bound by construction (a sum of worst cases), so
+  // the run is well inside it (measured over 0.1 s: tol 0.1 gives 1.2e-4 and 6.0e-3, tol 0.01
+  // gives 5.1e-6 and 2.4e-4); the solver's own error, 1e-9 relative, is far below.
+  const test::Params full{{"nelm", 20.0}};
+  const auto a = test::assemble_named("ForceXZTorqueXZ", full);
+  SolverOptions o = find_model("ForceXZTorqueXZ").defaults;
+  o.t_end = 0.05;
+  o.dt_out = 2e-4;
+  o.rtol = 1e-9;
+  o.atol = 1e-12;
+  const auto ta = test::simulate_into_memory(a.dae, o);
+  double u_peak = 0.0, twist_peak = 0.0;
+  for (std::size_t k = 0; k < ta.t.size(); ++k) {
+    u_peak = std::max(u_peak, std::hypot(ta("beam.u_b[2]", k), ta("beam.u_b[3]", k)));
+    twist_peak = std::max(twist_peak, std::abs(ta("beam.theta_b[1]", k)));
+  }
+  for (double tol : {1e-1, 1e-2}) {
+    test::Params modal = full;
+    modal.emplace_back("modes", -1.0);
+    modal.emplace_back("mode_tol", tol);
+    const auto b = test::assemble_named("ForceXZTorqueXZ", modal);
+    ASSERT_EQ(b.dae.structure().notes.size(), 1u);
+    EXPECT_THAT(b.dae.structure().notes[0], ::testing::HasSubstr("modes = auto"));
+    const auto tb = test::simulate_into_memory(b.dae, o);
+    ASSERT_EQ(ta.t.size(), tb.t.size());
+    double u = 0.0;
+    for (std::size_t k = 0; k < ta.t.size(); ++k)
+      u = std::max(u, std::hypot(ta("beam.u_b[2]", k) - tb("beam.u_b[2]", k),
+                                 ta("beam.u_b[3]", k) - tb("beam.u_b[3]", k)));
+    EXPECT_LT(u / u_peak, tol) << "tol " << tol;
+    EXPECT_LT(apart(ta, tb, "beam.theta_b[1]", twist_peak), tol) << "tol " << tol;
+  }
+}
+
+TEST(ModalBeam, TheModalChoiceIsOneOfThreeAndItsErrorsAreNamed) {
+  auto message = [](const test::Params& p) {
+    try {
+      test::assemble_named("ForceXZTorqueXZ", p);
+    } catch (const ParameterError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_THAT(message({{"modes", 6.0}, {"f_max", 2000.0}}),
+              ::testing::HasSubstr("ForceXZTorqueXZ.f_max: is a choice of modes of its own"));
+  EXPECT_THAT(message({{"modes", 6.0}, {"mode_tol", 1e-2}}),
+              ::testing::HasSubstr("ForceXZTorqueXZ.mode_tol: applies to modes = auto only"));
+  EXPECT_THAT(message({{"modes", -2.0}}), ::testing::HasSubstr("ForceXZTorqueXZ.modes"));
+  // DynBeam's own checks, for a C++ user
+  DynBeam::Params p;
+  p.modes = 4;
+  p.f_max = 1000.0;
+  Model m;
+  EXPECT_THROW(m.add<DynBeam>("beam", p), ParameterError);
+  p.modes = DynBeam::kAutoModes;
+  p.f_max = 0.0;
+  p.mode_tol = 2.0;
+  try {
+    m.add<DynBeam>("beam2", p);
+    FAIL() << "mode_tol 2 accepted";
+  } catch (const ParameterError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("beam2.mode_tol: must lie in (0, 1), got 2"));
+  }
+}
+
+TEST(QuasiStaticBeam, KeepsTheBendingSpectrumAndOneAxialAndOneTorsionMode) {
+  // A straight beam's axial, torsion and bending dofs are uncoupled (thin Euler–Bernoulli
+  // element), so condensing the interior's axial and torsion dofs leaves every bending
+  // frequency as it was and replaces the nelm axial and nelm torsion modes by one each: the
+  // tip's, with the interior following the static shape, linear in x for a uniform bar and
+  // shaft (exact in the linear elements). Its Rayleigh quotient is the closed form
+  //   ω² = (EA/L)/(ρA·L/3) = 3E/(ρL²),   ω² = (G·K_v/L)/(ρ·I_p·L/3) = 3G·K_v/(ρ·I_p·L²),
+  // 10 % above the continuum's first (π/2)² (√3 against π/2).
+  BeamSpec spec;
+  spec.nelm = 12;
+  spec.section = CrossSection::rectangle(0.05, 0.03);  // distinct bending frequencies in y, z
+  const auto full = beam_data("beam", spec, {});
+  const int n = full->inv.n;
+  std::vector<int> fast;
+  for (int j = 0; j + 1 < spec.nelm; ++j) {
+    fast.push_back(6 * j);
+    fast.push_back(6 * j + 3);
+  }
+  const ModalBasis basis = static_condensation_basis(*full, fast, "beam");
+  ASSERT_EQ(basis.phi.cols(), n - 2 * (spec.nelm - 1));
+  const auto reduced = reduce_to_modes(*full, basis, "beam");
+  const Eigen::VectorXd f_r = frequencies(reduced->inv.K, reduced->inv.mff);
+  // the full beam's bending frequencies: modes without axial or torsion content
+  const Eigen::MatrixXd kd(full->inv.K), md(full->inv.mff);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(kd, md);
+  std::vector<double> bending;
+  for (int j = 0; j < n; ++j) {
+    double fast_part = 0.0;
+    for (int i = 0; i < n; i += 6)
+      fast_part += std::abs(eig.eigenvectors()(i, j)) + std::abs(eig.eigenvectors()(i + 3, j));
+    if (fast_part < 1e-9 * eig.eigenvectors().col(j).cwiseAbs().sum())
+      bending.push_back(std::sqrt(eig.eigenvalues()(j)) / (2.0 * M_PI));
+  }
+  ASSERT_EQ(static_cast<int>(bending.size()), 4 * spec.nelm);
+  const CrossSection& c = spec.section;
+  const double f_axial = std::sqrt(3.0 * spec.E / spec.rho) / (2.0 * M_PI * spec.L);
+  const double f_torsion =
+      std::sqrt(3.0 * spec.G * c.K_v / (spec.rho * (c.I_y + c.I_z))) / (2.0 * M_PI * spec.L);
+  std::vector<double> expected = bending;
+  expected.push_back(f_axial);
+  expected.push_back(f_torsion);
+  std::sort(expected.begin(), expected.end());
+  ASSERT_EQ(f_r.size(), static_cast<Eigen::Index>(expected.size()));
+  // the eigensolver's rounding on a spectrum spanning 1e4 (1e-9 relative at the top)
+  for (std::size_t i = 0; i < expected.size(); ++i)
+    EXPECT_NEAR(f_r(static_cast<Eigen::Index>(i)), expected[i], 1e-8 * expected[i]) << "rank " << i;
+}
+
+TEST(QuasiStaticBeam, StaticsAreTheFullBeamsAndTheOptionIsNamed) {
+  // loads at frame_b act on retained dofs: static condensation is exact there
+  const test::Params full{{"nelm", 15.0}};
+  test::Params qs = full;
+  qs.emplace_back("quasi_static", 1.0);
+  const auto a = test::assemble_named("ForceXZTorqueXZ", full);
+  const auto b = test::assemble_named("ForceXZTorqueXZ", qs);
+  EXPECT_EQ(b.dae.structure().states.size(), 2u * (6 * 15 - 2 * 14));
+  const StaticResult sa = solve_static(a.dae), sb = solve_static(b.dae);
+  for (const char* name : kTip) {
+    const double x = sa.y[a.dae.find(name)], y = sb.y[b.dae.find(name)];
+    EXPECT_NEAR(y, x, 1e-9 * std::abs(x) + 1e-15) << name;
+  }
+  ASSERT_EQ(b.dae.structure().notes.size(), 1u);
+  EXPECT_THAT(b.dae.structure().notes[0], ::testing::HasSubstr("quasi-static axial and torsion"));
+  try {
+    test::assemble_named("ForceXZTorqueXZ", {{"quasi_static", 1.0}, {"modes", 6.0}});
+    FAIL() << "quasi_static with modes accepted";
+  } catch (const ParameterError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("beam.quasi_static: applies to the full beam"));
+  }
 }
 
 }  // namespace
