@@ -48,6 +48,7 @@ add_library(flexframe_core
   components/beam/invariants.cpp
   components/dyn_beam.cpp
   components/modal.cpp
+  components/fe_body.cpp
   components/stiff_beam.cpp
   components/flexible_body.cpp
   components/fixed.cpp
@@ -87,7 +88,7 @@ target_link_libraries(flexframe_models PUBLIC flexframe_core)
 
 # ---- command line
 find_package(CLI11 REQUIRED)
-add_executable(flexframe app/main.cpp app/bench.cpp app/cli_common.cpp app/plot.cpp)
+add_executable(flexframe app/main.cpp app/bench.cpp app/cli_common.cpp app/fe_cli.cpp app/plot.cpp)
 target_link_libraries(flexframe PRIVATE flexframe_models CLI11::CLI11)
 target_compile_definitions(flexframe PRIVATE FLEXFRAME_VERSION="${PROJECT_VERSION}")
 add_executable(example_pendulum app/example_pendulum.cpp)

@@ -276,21 +276,32 @@ struct WpVariant {
 };
 
 bool is_modal_parameter(const std::string& set) {
-  for (const char* p : {"modes=", "f_max=", "mode_tol="})
+  for (const char* p : {"modes=", "f_max=", "mode_tol=", "quasi_static="})
     if (set.rfind(p, 0) == 0) return true;
   return false;
 }
 
-/// The --set list of entry `e` of --modes: "0" (the full beam), "n", or "auto:TOL".
+/// The --set list of entry `e` of --modes: "0" (the full beam), "n", "auto", "auto:TOL" or
+/// "qs" (quasi-static axial and torsion).
 std::vector<std::string> sets_for_modes(std::vector<std::string> sets, const std::string& e) {
-  if (e.rfind("auto", 0) == 0) {
+  auto bad = [&](const std::string& why) {
+    return ParameterError("--modes: entry '" + e + "' " + why +
+                          "; entries are 0 (the full beam), n, auto, auto:TOL or qs");
+  };
+  if (e == "qs") {
+    sets.push_back("quasi_static=1");
+  } else if (e.rfind("auto", 0) == 0) {
     sets.push_back("modes=auto");
     if (e.size() > 4) {
-      if (e[4] != ':')
-        throw ParameterError("--modes: entry '" + e + "': expected n, 0 or auto:TOL (auto:1e-3)");
+      double tol = 0.0;
+      std::string why;
+      if (e[4] != ':' || !parse_number(e.substr(5), tol, why)) throw bad("is not auto:TOL");
       sets.push_back("mode_tol=" + e.substr(5));
     }
   } else {
+    double n = 0.0;
+    std::string why;
+    if (!parse_number(e, n, why) || n < 0 || n != std::floor(n)) throw bad("is not a count");
     sets.push_back("modes=" + e);
   }
   return sets;
@@ -317,11 +328,14 @@ int bench_wp(const StudyArgs& a) {
           "--modes: chooses the modes of each run; give no --set modes, f_max or "
           "mode_tol with it");
     std::stringstream in(a.modes);
-    for (std::string e; std::getline(in, e, ',');)
-      if (!e.empty()) entries.push_back(e);
+    for (std::string e; std::getline(in, e, ',');) {
+      const auto first = e.find_first_not_of(' '), last = e.find_last_not_of(' ');
+      if (first != std::string::npos) entries.push_back(e.substr(first, last - first + 1));
+    }
     if (entries.empty()) throw ParameterError("--modes '" + a.modes + "': no entries");
   }
   Built full = build(a.run.model, full_sets);
+  const ModelSpec& spec = *full.spec;
   RunArgs ra = a.run;
   if (a.quick && ra.t_end.empty()) ra.t_end = "0.02";
   const SolverOptions base = solver_options(*full.spec, ra);
@@ -332,14 +346,14 @@ int bench_wp(const StudyArgs& a) {
   for (std::size_t k = 0; k < ref.names.size(); ++k)
     if (ref.names[k].find(".u_b[") != std::string::npos) ref_col.push_back(static_cast<int>(k));
   if (ref_col.empty())
-    throw ModelError(full.spec->name + ": the reference has no tip displacement (u_b) to compare");
+    throw ModelError(spec.name + ": the reference has no tip displacement (u_b) to compare");
   double peak = 0.0;
   for (const auto& row : ref.rows) {
     double n2 = 0.0;
     for (int c : ref_col) n2 += row[c] * row[c];
     peak = std::max(peak, std::sqrt(n2));
   }
-  if (!(peak > 0.0)) throw ModelError(full.spec->name + ": the reference's tip does not move");
+  if (!(peak > 0.0)) throw ModelError(spec.name + ": the reference's tip does not move");
 
   std::vector<WpVariant> variants;
   auto add_variant = [&](const std::string& label, const std::string& modes, Built built) {
@@ -351,11 +365,13 @@ int bench_wp(const StudyArgs& a) {
     add_variant(modal_given ? "as set" : "full beam", "",
                 modal_given ? build(a.run.model, a.run.sets) : std::move(full));
   } else {
-    for (const std::string& e : entries)
-      add_variant(e == "0"                  ? "full beam"
-                  : e.rfind("auto", 0) == 0 ? e
-                                            : e + " modes",
-                  e, build(a.run.model, sets_for_modes(full_sets, e)));
+    for (const std::string& e : entries) {
+      const std::string label = e == "0"                  ? std::string("full beam")
+                                : e == "qs"               ? std::string("quasi-static")
+                                : e.rfind("auto", 0) == 0 ? e
+                                                          : e + " modes";
+      add_variant(label, e, build(a.run.model, sets_for_modes(full_sets, e)));
+    }
   }
 
   // IDA's atol keeps the model's own ratio atol/rtol (1e-3 for the thesis models: rtol 1e-7,
@@ -385,7 +401,7 @@ int bench_wp(const StudyArgs& a) {
 
   std::filesystem::create_directories(a.out_dir);
   const std::string csv_path = a.out_dir + "/wp.csv", svg_path = a.out_dir + "/wp.svg";
-  std::cout << full.spec->name << ": work-precision, t = " << base.t_start << " .. " << base.t_end
+  std::cout << spec.name << ": work-precision, t = " << base.t_start << " .. " << base.t_end
             << " s, dt_out " << base.dt_out << " s, " << times.size()
             << " outputs; error = max over the outputs of |u_b - u_b,ref| / max |u_b,ref| (peak "
             << sig(peak)
@@ -492,7 +508,7 @@ int bench_wp(const StudyArgs& a) {
 
   LogLogChart chart;
   chart.svg = svg_path;
-  chart.title = full.spec->name + ": work-precision, t_end " + sig(base.t_end) +
+  chart.title = spec.name + ": work-precision, t_end " + sig(base.t_end) +
                 " s, against the exact modal solution of the full beam";
   chart.xlabel = "wall time [s], median";
   chart.ylabel = "max tip error / peak tip displacement";

@@ -22,6 +22,7 @@
 
 #include "app/bench.hpp"
 #include "app/cli_common.hpp"
+#include "app/fe_cli.hpp"
 #include "app/plot.hpp"
 #include "core/assembler.hpp"
 #include "core/csv_writer.hpp"
@@ -470,7 +471,8 @@ int main(int argc, char** argv) {
   wp_cmd->add_flag("--quick", wpa.quick, "a short run and few points (for tests)");
   wp_cmd->add_option("--modes", wpa.modes,
                      "comma-separated modal choices to compare, each against the full beam: 0 "
-                     "(full), n normal modes, auto or auto:TOL (e.g. 0,6,12,auto:1e-3)");
+                     "(full), n normal modes, auto or auto:TOL, qs (quasi-static axial and "
+                     "torsion); e.g. 0,6,12,auto:1e-3,qs");
   auto* scaling_cmd = bench_cmd->add_subcommand(
       "scaling",
       "CPU time per simulated second against nelm (ForceXZTorqueXZ) and the number of beams "
@@ -490,6 +492,22 @@ int main(int argc, char** argv) {
   reference_cmd->add_option("--t-end", rfa.t_end, "end time [s]");
   reference_cmd->add_option("--dt-out", rfa.dt_out, "output interval [s]");
   reference_cmd->add_option("--out", rfa.out, "CSV file (default MODEL.reference.csv)");
+
+  FeArgs fea;
+  auto* fe_cmd = app.add_subcommand(
+      "fe", "an FE body from files (docs/fe-import.md): its data, frequencies, static deflection");
+  fe_cmd->add_option("FOLDER", fea.folder,
+                     "mass.mtx, stiffness.mtx, dofs.txt, nodes.txt, "
+                     "frame_a.txt, frame_b.txt");
+  fe_cmd->add_option("--modes", fea.modes, "n normal modes, or auto (with --mode-tol)");
+  fe_cmd->add_option("--f-max", fea.f_max, "keep every normal mode up to F [Hz]");
+  fe_cmd->add_option("--mode-tol", fea.mode_tol, "target of modes = auto (1e-3)");
+  fe_cmd->add_option("--frequencies", fea.frequencies, "how many frequencies to print (6)");
+  fe_cmd->add_option("--load", fea.load,
+                     "fx,fy,fz,tx,ty,tz at frame_b: print its static deflection");
+  fe_cmd->add_option("--export-beam", fea.export_folder,
+                     "write the thesis beam's FE files to DIR instead (a worked example)");
+  fe_cmd->add_option("--nelm", fea.beam_nelm, "elements of the exported beam (5)");
 
   std::string thesis_out = "thesis-out";
   auto* thesis_cmd = app.add_subcommand(
@@ -528,6 +546,11 @@ int main(int argc, char** argv) {
     if (overhead_cmd->parsed()) return bench_overhead(oa);
     if (wp_cmd->parsed()) return bench_wp(wpa);
     if (scaling_cmd->parsed()) return bench_scaling(sca);
+    if (fe_cmd->parsed()) {
+      if (fea.folder.empty() && fea.export_folder.empty())
+        throw ff::ParameterError("fe: give FOLDER, or --export-beam DIR");
+      return fe_info(fea);
+    }
     if (thesis_cmd->parsed()) {
       std::cout << ff::run_thesis(thesis_out).to_text();
       std::cout << "CSV files in " << thesis_out << "/\n";

@@ -78,6 +78,16 @@ struct DynBeam::Modal {
   bool quasi_static = false;
 };
 
+std::vector<int> quasi_static_dofs(int nelm) {
+  // node j + 2 = 2 .. nelm (the interior) has dofs 6·j + (u, v, w, θx, θy, θz)
+  std::vector<int> condensed;
+  for (int j = 0; j + 1 < nelm; ++j) {
+    condensed.push_back(6 * j);      // axial u
+    condensed.push_back(6 * j + 3);  // torsion θx
+  }
+  return condensed;
+}
+
 namespace {
 
 /// The body's parameters: the segment's data, full or reduced to modes, and the start values
@@ -102,45 +112,65 @@ DynBeam::Modal body_params(const std::string& name, const DynBeam::Params& p) {
     throw ParameterError(name + ".f_max: give either modes or f_max, not both (modes " +
                          std::to_string(p.modes) + ", f_max " + exact_text(p.f_max) + " Hz)");
   const FlexibleData& full = *body.data;
-  ModeSelection selection;
-  ModalBasis basis;
+  const int n = full.inv.n, segments = std::max(p.segments, 1);
+  auto check_start = [&](const Eigen::VectorXd& q, const char* what) {
+    if (q.size() != 0 && q.size() != static_cast<Eigen::Index>(n) * segments)
+      throw ParameterError(name + "." + what + ": needs " + std::to_string(n * segments) +
+                           " values (6·nelm per segment), got " + std::to_string(q.size()));
+  };
+  check_start(p.q_start, "q_start");
+  check_start(p.qd_start, "qd_start");
   if (p.quasi_static) {
-    // node j = 2 .. nelm (the interior) has dofs 6·(j − 2) + (u, v, w, θx, θy, θz)
-    std::vector<int> condensed;
-    for (int j = 0; j + 1 < p.beam.nelm; ++j) {
-      condensed.push_back(6 * j);      // axial u
-      condensed.push_back(6 * j + 3);  // torsion θx
-    }
-    basis = static_condensation_basis(full, condensed, name);
-    basis.choice = "quasi-static axial and torsion: the interior's " +
-                   std::to_string(condensed.size()) +
-                   " axial and torsion dofs condensed onto frame_b's and the bending dofs";
-  } else if (p.modes == DynBeam::kAutoModes)
+    const std::vector<int> condensed = quasi_static_dofs(p.beam.nelm);
+    const SparseMatrixd phi = static_condensation_basis(full, condensed, name);
+    // a start keeps the retained dofs' values (the condensed ones then follow them); the
+    // retained dofs in the basis's order: frame_b's six, then the others
+    std::vector<int> kept(full.u_b.begin(), full.u_b.end());
+    kept.insert(kept.end(), full.theta_b.begin(), full.theta_b.end());
+    std::vector<bool> skip(n, false);
+    for (int c : condensed) skip[c] = true;
+    for (int k : kept) skip[k] = true;
+    for (int j = 0; j < n; ++j)
+      if (!skip[j]) kept.push_back(j);
+    auto retained = [&](const Eigen::VectorXd& q) {
+      if (q.size() == 0) return Eigen::VectorXd();
+      const Eigen::Index nk = static_cast<Eigen::Index>(kept.size());
+      Eigen::VectorXd eta(nk * segments);
+      for (int j = 0; j < segments; ++j)
+        for (Eigen::Index c = 0; c < nk; ++c) eta(j * nk + c) = q(j * n + kept[c]);
+      return eta;
+    };
+    body.q_start = retained(p.q_start);
+    body.qd_start = retained(p.qd_start);
+    body.data = reduce_to_modes(full, phi, name);
+    out.choice = "quasi-static axial and torsion: the interior's " +
+                 std::to_string(condensed.size()) +
+                 " axial and torsion dofs condensed onto frame_b's and the bending dofs";
+    out.quasi_static = true;
+    return out;
+  }
+  ModeSelection selection;
+  if (p.modes == DynBeam::kAutoModes)
     selection.tol = p.mode_tol;
   else if (p.modes > 0)
     selection.count = p.modes;
   else
     selection.f_max = p.f_max;
-  if (!p.quasi_static) basis = craig_bampton_basis(full, selection, name);
-  const int n = full.inv.n, segments = std::max(p.segments, 1);
+  const ModalBasis basis = craig_bampton_basis(full, selection, name);
   const int nm = static_cast<int>(basis.phi.cols());
-  auto project = [&](const Eigen::VectorXd& q, const char* what) {
+  auto project = [&](const Eigen::VectorXd& q) {
     if (q.size() == 0) return Eigen::VectorXd();
-    if (q.size() != static_cast<Eigen::Index>(n) * segments)
-      throw ParameterError(name + "." + what + ": needs " + std::to_string(n * segments) +
-                           " values (6·nelm per segment), got " + std::to_string(q.size()));
     Eigen::VectorXd eta(static_cast<Eigen::Index>(nm) * segments);
     for (int j = 0; j < segments; ++j)
       eta.segment(static_cast<Eigen::Index>(j) * nm, nm) =
           modal_coordinates(full, basis, q.segment(static_cast<Eigen::Index>(j) * n, n));
     return eta;
   };
-  body.q_start = project(p.q_start, "q_start");
-  body.qd_start = project(p.qd_start, "qd_start");
+  body.q_start = project(p.q_start);
+  body.qd_start = project(p.qd_start);
   body.data = reduce_to_modes(full, basis, name);
   out.frequencies = basis.frequencies;
   out.choice = basis.choice;
-  out.quasi_static = p.quasi_static;
   if (selection.count != 0 && basis.frequencies.size() != selection.count)
     out.choice += "; one more keeps a pair of equal frequencies whole";
   return out;

@@ -24,8 +24,9 @@
 // Option `quasi_static` (with the full beam): the interior nodes' axial and torsion dofs follow
 // the others statically (Guyan condensation): the beam keeps its bending dofs, and its axial and
 // torsion motion only through frame_b's two, whose frequencies rise by the Rayleigh quotient of
-// the static shape (√3/(π/2) = 1.10 for a uniform cantilever) while the 17 kHz to 158 kHz
-// axial and torsion modes of the finer meshes are gone. q and qd are frame_b's six dofs, then
+// the static shape (√3/(π/2) = 1.10 for a uniform cantilever), while the interior's nelm − 1
+// axial and nelm − 1 torsion modes are gone (up to 112 kHz axially at nelm 40 for the thesis
+// beam). q and qd are frame_b's six dofs, then
 // the interior's bending dofs.
 // Outputs: u_b[1..3] [m] and theta_b[1..3] [rad], frame_b's displacement and rotation (Cardan
 // angles x, y, z) relative to frame_a, resolved in frame_a — for segments = 1 the deformation
@@ -105,6 +106,10 @@ class DynBeam : public FlexibleBody {
   std::string choice_;  // how the modes were chosen
   bool quasi_static_ = false;
 };
+
+/// The dofs `quasi_static` condenses in a beam (or segment) of nelm elements: the axial u and
+/// the torsion θx of the interior nodes 2 .. nelm, indices into beam_invariants' q.
+std::vector<int> quasi_static_dofs(int nelm);
 
 /// The FlexibleData of a beam (or of one segment): invariants, damping, frame_b at the last node,
 /// and with `stiffening` the geometric stiffness matrices KG.

@@ -16,22 +16,22 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// Dense Φᵀ·A·Φ of a sparse A.
-Eigen::MatrixXd project(const SparseMatrixd& a, const Eigen::MatrixXd& phi) {
-  return phi.transpose() * (a * phi);
-}
-
-/// A reduced matrix as FlexibleData stores it; symmetrised when the full one is symmetric, so
-/// that rounding in the products leaves no asymmetry.
-SparseMatrixd reduced(const SparseMatrixd& a, const Eigen::MatrixXd& phi, bool symmetric) {
+/// Φᵀ·A·Φ as FlexibleData stores it; symmetrised when A is symmetric, so that rounding in the
+/// products leaves no asymmetry; entries at the rounding level of the products
+/// (|r_ij| <= 1e-14·max|r|) are zeros that rounding missed: dropped, so that the pattern does
+/// not depend on the platform's rounding.
+SparseMatrixd reduced(const SparseMatrixd& a, const SparseMatrixd& phi, bool symmetric) {
   if (a.size() == 0) return a;
-  Eigen::MatrixXd r = project(a, phi);
-  if (symmetric) r = 0.5 * (r + r.transpose()).eval();
-  // entries at the rounding level of the products (|r_ij| ≤ 1e-14·max|r|) are zeros that
-  // rounding missed: dropped, so that the pattern does not depend on the platform's rounding
-  const double floor = 1e-14 * r.cwiseAbs().maxCoeff();
-  r = r.unaryExpr([floor](double x) { return std::abs(x) <= floor ? 0.0 : x; }).eval();
-  return sparse_from_dense(r);
+  SparseMatrixd r = SparseMatrixd(phi.transpose()) * (a * phi);
+  if (symmetric) r = 0.5 * (r + SparseMatrixd(r.transpose()));
+  double largest = 0.0;
+  for (int c = 0; c < r.outerSize(); ++c)
+    for (SparseMatrixd::InnerIterator it(r, c); it; ++it)
+      largest = std::max(largest, std::abs(it.value()));
+  const double floor = 1e-14 * largest;
+  r.prune([floor](Eigen::Index, Eigen::Index, double v) { return std::abs(v) > floor; });
+  r.makeCompressed();
+  return r;
 }
 
 }  // namespace
@@ -80,6 +80,10 @@ HeldInterior held_interior(const FlexibleData& full, const std::string& owner) {
   SparseMatrixd k_ii(ni, ni), m_ii(ni, ni);
   k_ii.setFromTriplets(kii.begin(), kii.end());
   m_ii.setFromTriplets(mii.begin(), mii.end());
+  if (ni == 0) {  // frame_b's six dofs are all (a single beam element): no interior
+    h.psi.resize(0, 6);
+    return h;
+  }
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(k_ii);
   if (ldlt.info() != Eigen::Success)
     throw ParameterError(owner + ".modes: the stiffness with frame_b held is singular");
@@ -139,7 +143,7 @@ std::string short_number(double v) {
 
 }  // namespace
 
-TruncationCheck::TruncationCheck(const FlexibleData& full) : full_(full) {
+TruncationCheck::TruncationCheck(const FlexibleData& full) : K_(full.inv.K), mff_(full.inv.mff) {
   const FlexibleInvariants& I = full.inv;
   const int n = I.n;
   for (int k = 0; k < 3; ++k) {
@@ -162,6 +166,8 @@ TruncationCheck::TruncationCheck(const FlexibleData& full) : full_(full) {
     loads_.col(9 + k) = f;
   }
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(I.K);
+  if (ldlt.info() != Eigen::Success)
+    throw ParameterError("modes = auto: the body's stiffness with frame_a clamped is singular");
   static_full_ = ldlt.solve(loads_);
   tip_full_.resize(6, loads_.cols());
   for (int k = 0; k < 6; ++k) tip_full_.row(k) = w_(k) * static_full_.row(tip_[k]);
@@ -177,87 +183,103 @@ TruncationCheck::TruncationCheck(const FlexibleData& full) : full_(full) {
     scale_(c) = tip_full_.middleCols(first, 3).colwise().norm().maxCoeff();
     energy_scale_(c) = energy_full_.segment(first, 3).maxCoeff();
   }
-  // the body's own modes, frame_b free, and their damping ratios ζ_j = φ_jᵀ·C·φ_j / (2·ω_j)
+  // the body's own modes, frame_b free, in groups of equal frequency (a square section's
+  // bending pairs come out in a direction rounding picks: a group's share, MAC and damping are
+  // taken so that they do not depend on it)
   const Eigen::MatrixXd k_dense(I.K), m_dense(I.mff);
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(k_dense, m_dense);
   const Eigen::MatrixXd& phi = eig.eigenvectors();  // mass-normalised
-  omega_ = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  const Eigen::VectorXd omega = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
   m_phi_ = I.mff * phi;
   const Eigen::MatrixXd participation = phi.transpose() * loads_;  // φ_jᵀ·f
-  share_ = Eigen::VectorXd::Zero(n);
-  overshoot_ = Eigen::VectorXd::Zero(n);
-  span_ = Eigen::VectorXd::Zero(n);
-  for (int j = 0; j < n; ++j) {
-    if (!(omega_(j) > 0.0)) continue;
-    const double zeta =
-        full.C.size() != 0 ? phi.col(j).dot(full.C * phi.col(j)) / (2.0 * omega_(j)) : 0.0;
-    overshoot_(j) = zeta < 1.0 ? std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta)) : 0.0;
-    // the phase a frequency error acts over: max over t of ω·t·e^(−ζ·ω·t) = 1/(e·ζ), an
-    // undamped mode taken to ring for kRingingPeriods periods
-    span_(j) =
-        std::min(1.0 / (std::exp(1.0) * std::max(zeta, 1e-300)), 2.0 * kPi * kRingingPeriods);
-    Eigen::Matrix<double, 6, 1> tip;
-    for (int k = 0; k < 6; ++k) tip(k) = w_(k) * phi(tip_[k], j);
-    for (Eigen::Index c = 0; c < loads_.cols(); ++c)
-      if (scale_(c) > 0.0)
-        share_(j) = std::max(share_(j), std::abs(participation(j, c)) * tip.norm() /
-                                            (omega_(j) * omega_(j) * scale_(c)));
+  for (int j = 0; j < n;) {
+    int size = 1;
+    while (j + size < n && omega(j + size) - omega(j) <= 1e-8 * omega(j + size)) ++size;
+    Group g;
+    g.first = j;
+    g.size = size;
+    g.omega = omega.segment(j, size).mean();
+    if (g.omega > 0.0) {
+      // ζ_j = φ_jᵀ·C·φ_j / (2·ω_j), the group's mean
+      double zeta = 0.0;
+      if (full.C.size() != 0)
+        for (int i = j; i < j + size; ++i)
+          zeta += phi.col(i).dot(full.C * phi.col(i)) / (2.0 * g.omega * size);
+      g.overshoot = zeta < 1.0 ? std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta)) : 0.0;
+      // the phase a frequency error acts over: max over t of ω·t·e^(−ζ·ω·t) = 1/(e·ζ), an
+      // undamped mode taken to ring for kRingingPeriods periods
+      g.span =
+          std::min(1.0 / (std::exp(1.0) * std::max(zeta, 1e-300)), 2.0 * kPi * kRingingPeriods);
+      // the group's part of each case's static tip response: Σ_j tip_j·(φ_jᵀ·f)/ω²
+      for (Eigen::Index c = 0; c < loads_.cols(); ++c) {
+        if (!(scale_(c) > 0.0)) continue;
+        Eigen::Matrix<double, 6, 1> tip = Eigen::Matrix<double, 6, 1>::Zero();
+        for (int i = j; i < j + size; ++i)
+          for (int k = 0; k < 6; ++k) tip(k) += w_(k) * phi(tip_[k], i) * participation(i, c);
+        g.share = std::max(g.share, tip.norm() / (g.omega * g.omega * scale_(c)));
+      }
+    }
+    if (g.share > 0.0) groups_.push_back(g);
+    j += size;
   }
 }
 
 TruncationEstimate TruncationCheck::estimate(const Eigen::MatrixXd& phi) const {
-  const FlexibleInvariants& I = full_.inv;
-  const Eigen::MatrixXd k = phi.transpose() * (I.K * phi), m = phi.transpose() * (I.mff * phi);
+  const Eigen::MatrixXd k = phi.transpose() * (K_ * phi), m = phi.transpose() * (mff_ * phi);
   TruncationEstimate e;
   // static correction: the energy-norm error of the reduced static responses, ‖u − Φ·η‖_K
   // (formed from the difference: fᵀ·u − fᵀ·u_r, equal in exact arithmetic for Galerkin's η,
   // would leave a floor of √(rounding) ≈ 1e-6)
   const Eigen::MatrixXd eta = k.ldlt().solve(phi.transpose() * loads_);
   const Eigen::MatrixXd d = static_full_ - phi * eta;
-  const Eigen::MatrixXd k_d = I.K * d;
+  const Eigen::MatrixXd k_d = K_ * d;
   for (Eigen::Index c = 0; c < loads_.cols(); ++c) {
     if (!(energy_scale_(c) > 0.0)) continue;
     const double missing = std::max(0.0, d.col(c).dot(k_d.col(c)));
     e.static_error = std::max(e.static_error, std::sqrt(missing / energy_scale_(c)));
   }
-  // frequency: each mode of the full body against the reduced mode, or group of equal ones,
-  // that carries most of it (the modal assurance criterion, mass-normalised both)
+  // frequency: each group of the full body's modes against the reduced group that carries
+  // most of it (the modal assurance criterion, mass-normalised both, averaged over the group)
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(k, m);
   const Eigen::VectorXd reduced = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
   const Eigen::MatrixXd overlap = m_phi_.transpose() * (phi * eig.eigenvectors());  // N × r
   const Eigen::Index r = reduced.size();
-  std::vector<Eigen::Index> group_start;  // reduced modes of equal frequency, 1e-6
-  for (Eigen::Index g = 0; g < r; ++g)
-    if (g == 0 || reduced(g) - reduced(g - 1) > 1e-6 * reduced(g)) group_start.push_back(g);
-  group_start.push_back(r);
+  std::vector<Eigen::Index> start;  // reduced groups of equal frequency, 1e-6
+  for (Eigen::Index i = 0; i < r; ++i)
+    if (i == 0 || reduced(i) - reduced(i - 1) > 1e-6 * reduced(i)) start.push_back(i);
+  start.push_back(r);
   double worst = 0.0;
-  for (Eigen::Index j = 0; j < omega_.size(); ++j) {
-    if (!(share_(j) > 0.0)) continue;
+  for (const Group& g : groups_) {
     double mac = 0.0, epsilon = 1.0;
-    for (std::size_t g = 0; g + 1 < group_start.size(); ++g) {
+    for (std::size_t h = 0; h + 1 < start.size(); ++h) {
       double sum = 0.0;
-      for (Eigen::Index i = group_start[g]; i < group_start[g + 1]; ++i)
-        sum += overlap(j, i) * overlap(j, i);
+      for (int j = g.first; j < g.first + g.size; ++j)
+        for (Eigen::Index i = start[h]; i < start[h + 1]; ++i) sum += overlap(j, i) * overlap(j, i);
+      sum /= g.size;
       if (sum > mac) {
         mac = sum;
-        epsilon = std::abs(reduced(group_start[g]) - omega_(j)) / omega_(j);
+        epsilon = std::abs(reduced(start[h]) - g.omega) / g.omega;
       }
     }
-    // a frequency error drifts the phase of the mode's oscillation over its span, a shape
-    // error leaves part of its oscillation out; either error at most twice the share
+    // a frequency error drifts the phase of the group's oscillation over its span, a shape
+    // error leaves part of its oscillation out; either at most twice its share
     const double contribution =
-        share_(j) * std::min(2.0, epsilon * span_(j) + overshoot_(j) * std::max(0.0, 1.0 - mac));
+        g.share * std::min(2.0, epsilon * g.span + g.overshoot * std::max(0.0, 1.0 - mac));
     e.frequency_error += contribution;
     if (contribution > worst) {
       worst = contribution;
-      e.worst_mode = static_cast<int>(j);
-      e.worst_frequency = omega_(j) / (2.0 * kPi);
+      e.worst_mode = g.first;
+      e.worst_frequency = g.omega / (2.0 * kPi);
     }
   }
   return e;
 }
 
 ModalBasis craig_bampton_basis(const FlexibleData& full, int modes, const std::string& owner) {
+  if (modes < 1)
+    throw ParameterError(owner + ".modes: must be between 1 and " + std::to_string(full.inv.n - 6) +
+                         " (the beam's deformation dofs less frame_b's six), got " +
+                         std::to_string(modes));
   ModeSelection s;
   s.count = modes;
   return craig_bampton_basis(full, s, owner);
@@ -298,7 +320,7 @@ ModalBasis craig_bampton_basis(const FlexibleData& full, const ModeSelection& se
   // auto: the fewest normal modes (groups whole) meeting both criteria
   const TruncationCheck check(full);
   ModalBasis b;
-  for (int asked = 1, kept = 0; asked <= ni; asked = kept + 1) {
+  for (int asked = 0, kept = 0; asked <= ni; asked = kept + 1) {  // from the static modes alone
     kept = keep_groups_whole(h, asked);
     b = basis_of(full, h, kept);
     b.estimate = check.estimate(b.phi);
@@ -308,15 +330,18 @@ ModalBasis craig_bampton_basis(const FlexibleData& full, const ModeSelection& se
   b.choice = "modes = auto, mode_tol " + exact_text(selection.tol) + ": static correction " +
              short_number(b.estimate.static_error) + ", frequency " +
              short_number(b.estimate.frequency_error);
-  if (b.estimate.worst_mode >= 0)
-    b.choice += " (body mode " + std::to_string(b.estimate.worst_mode + 1) + ", " +
-                short_number(b.estimate.worst_frequency) + " Hz)";
+  if (b.estimate.worst_mode >= 0) {
+    std::ostringstream worst;
+    worst << std::setprecision(4) << b.estimate.worst_frequency;
+    b.choice += " (largest from the free-tip mode " + std::to_string(b.estimate.worst_mode + 1) +
+                ", " + worst.str() + " Hz)";
+  }
   if (b.phi.cols() - 6 == ni) b.choice += "; every normal mode was needed";
   return b;
 }
 
-ModalBasis static_condensation_basis(const FlexibleData& full, const std::vector<int>& condensed,
-                                     const std::string& owner) {
+SparseMatrixd static_condensation_basis(const FlexibleData& full, const std::vector<int>& condensed,
+                                        const std::string& owner) {
   const int n = full.inv.n;
   std::vector<int> condensed_of(n, -1), retained;
   for (int c : condensed) {
@@ -337,12 +362,16 @@ ModalBasis static_condensation_basis(const FlexibleData& full, const std::vector
   for (int j = 0; j < n; ++j)
     if (!is_b[j] && condensed_of[j] < 0) retained.push_back(j);
   int nc = 0;
+  std::vector<int> condensed_dof;
   for (int j = 0; j < n; ++j)
-    if (condensed_of[j] >= 0) condensed_of[j] = nc++;
+    if (condensed_of[j] >= 0) {
+      condensed_of[j] = nc++;
+      condensed_dof.push_back(j);
+    }
   std::vector<int> retained_of(n, -1);
   for (std::size_t r = 0; r < retained.size(); ++r) retained_of[retained[r]] = static_cast<int>(r);
   const int nr = static_cast<int>(retained.size());
-  std::vector<Eigen::Triplet<double>> kcc, kcr;
+  std::vector<Eigen::Triplet<double>> kcc, kcr, phi;
   for (int c = 0; c < n; ++c)
     for (SparseMatrixd::InnerIterator it(full.inv.K, c); it; ++it) {
       const int r = static_cast<int>(it.row());
@@ -352,29 +381,67 @@ ModalBasis static_condensation_basis(const FlexibleData& full, const std::vector
       else
         kcr.emplace_back(condensed_of[r], retained_of[c], it.value());
     }
-  SparseMatrixd k_cc(nc, nc), k_cr(nc, nr);
-  k_cc.setFromTriplets(kcc.begin(), kcc.end());
-  k_cr.setFromTriplets(kcr.begin(), kcr.end());
-  ModalBasis basis;
-  basis.phi = Eigen::MatrixXd::Zero(n, nr);
-  for (int r = 0; r < nr; ++r) basis.phi(retained[r], r) = 1.0;
+  for (int r = 0; r < nr; ++r) phi.emplace_back(retained[r], r, 1.0);
   if (nc > 0) {
+    SparseMatrixd k_cc(nc, nc), k_cr(nc, nr);
+    k_cc.setFromTriplets(kcc.begin(), kcc.end());
+    k_cr.setFromTriplets(kcr.begin(), kcr.end());
     Eigen::SimplicialLDLT<SparseMatrixd> ldlt(k_cc);
-    if (ldlt.info() != Eigen::Success)
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0))
       throw ParameterError(owner +
-                           ".quasi_static: the stiffness of the condensed dofs is singular");
-    const Eigen::MatrixXd response = -ldlt.solve(Eigen::MatrixXd(k_cr));
-    for (int j = 0; j < n; ++j)
-      if (condensed_of[j] >= 0) basis.phi.row(j) = response.row(condensed_of[j]);
+                           ".quasi_static: the stiffness of the condensed dofs is not positive "
+                           "definite");
+    // only the retained dofs the condensed ones are coupled to get a response (a beam's axial
+    // and torsion dofs: frame_b's two), so Φ stays sparse
+    for (int r = 0; r < nr; ++r) {
+      if (k_cr.col(r).nonZeros() == 0) continue;
+      const Eigen::VectorXd response = -ldlt.solve(Eigen::VectorXd(k_cr.col(r)));
+      for (int i = 0; i < nc; ++i)
+        if (response(i) != 0.0) phi.emplace_back(condensed_dof[i], r, response(i));
+    }
   }
-  basis.choice = "quasi-static: " + std::to_string(nc) + " dofs condensed";
+  SparseMatrixd basis(n, nr);
+  basis.setFromTriplets(phi.begin(), phi.end());
   return basis;
+}
+
+Eigen::VectorXd lowest_frequencies(const SparseMatrixd& K, const SparseMatrixd& M, int count) {
+  const Eigen::Index n = K.rows();
+  if (count < 1 || count > n)
+    throw ParameterError("lowest_frequencies: asks for " + std::to_string(count) + " of " +
+                         std::to_string(n) + " frequencies");
+  Eigen::SimplicialLDLT<SparseMatrixd> ldlt(K);
+  if (ldlt.info() != Eigen::Success)
+    throw ParameterError("lowest_frequencies: the stiffness is singular");
+  // a block wider than asked converges at the rate λ_count / λ_(block + 1) per iteration
+  const Eigen::Index block = std::min<Eigen::Index>(n, std::max(2 * count, count + 8));
+  Eigen::MatrixXd x(n, block);
+  for (Eigen::Index j = 0; j < block; ++j)
+    for (Eigen::Index i = 0; i < n; ++i)
+      x(i, j) = std::cos(0.7 * static_cast<double>(i + 1) * static_cast<double>(j + 1)) + (i == j);
+  Eigen::VectorXd previous = Eigen::VectorXd::Constant(count, INFINITY), lambda;
+  for (int iteration = 0; iteration < 500; ++iteration) {
+    const Eigen::MatrixXd y = ldlt.solve(M * x);
+    const Eigen::MatrixXd ky = y.transpose() * (K * y), my = y.transpose() * (M * y);
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (ky + ky.transpose()),
+                                                                  0.5 * (my + my.transpose()));
+    lambda = eig.eigenvalues().head(count);
+    x = y * eig.eigenvectors();
+    if (((lambda - previous).cwiseAbs().array() <= 1e-12 * lambda.cwiseAbs().array()).all()) break;
+    previous = lambda;
+  }
+  return lambda.cwiseMax(0.0).cwiseSqrt() / (2.0 * kPi);
 }
 
 std::shared_ptr<const FlexibleData> reduce_to_modes(const FlexibleData& full,
                                                     const ModalBasis& basis,
                                                     const std::string& owner) {
-  const Eigen::MatrixXd& phi = basis.phi;
+  return reduce_to_modes(full, SparseMatrixd(basis.phi.sparseView(0.0, 0.0)), owner);
+}
+
+std::shared_ptr<const FlexibleData> reduce_to_modes(const FlexibleData& full,
+                                                    const SparseMatrixd& phi,
+                                                    const std::string& owner) {
   auto data = std::make_shared<FlexibleData>(full);
   FlexibleInvariants& inv = data->inv;
   inv.n = static_cast<int>(phi.cols());

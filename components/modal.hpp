@@ -47,7 +47,7 @@ struct TruncationEstimate {
   /// frequency: the tip error, relative, of the modes of the body (frame_b free) that the basis
   /// carries at a wrong frequency or only in part
   double frequency_error = 0.0;
-  int worst_mode = -1;         ///< the largest contributor's rank (0-based), or -1
+  int worst_mode = -1;         ///< the largest contributor's rank in the free-tip body, or -1
   double worst_frequency = 0;  ///< its frequency in the full body [Hz]
 };
 
@@ -91,7 +91,14 @@ ModalBasis craig_bampton_basis(const FlexibleData& full, const ModeSelection& se
 ///   taken to ring kRingingPeriods periods); a shape error leaves (1 − MAC_j) of its
 ///   oscillation, which overshoots the static response by exp(−π·ζ_j/√(1 − ζ_j²)), out. The
 ///   estimate is Σ_j s_j·min(2, ε_j·span_j + overshoot_j·(1 − MAC_j)).
-/// Building it solves the full body's dense eigenproblem, O(N³) (0.3 s at nelm = 100).
+/// Groups of equal frequency (1e-8) count as one mode: the share of their summed static tip
+/// response, their mean MAC, so that the rotation rounding gives a square section's pairs does
+/// not change the estimate.
+/// Neither estimate includes the geometric stiffness K_G (`stiffening`), whose load-dependent
+/// K + K_G the static modes of K do not solve.
+/// Cost: building it solves the full body's dense eigenproblem, O(N³) (0.3 s at nelm = 100),
+/// and keeps N² doubles; each estimate is O(N²·r) for a basis of r columns, so the search of
+/// `auto`, one estimate per group of held modes, grows like N⁴ for a tight mode_tol.
 class TruncationCheck {
  public:
   /// How long an undamped mode is taken to ring, for the phase its frequency error drifts.
@@ -100,18 +107,23 @@ class TruncationCheck {
   TruncationEstimate estimate(const Eigen::MatrixXd& phi) const;
 
  private:
-  const FlexibleData& full_;
-  Eigen::MatrixXd loads_;          // N × cases
-  Eigen::MatrixXd static_full_;    // N × cases: K⁻¹·f
-  Eigen::MatrixXd tip_full_;       // 6 × cases, weighted
-  Eigen::VectorXd scale_;          // per case: the largest weighted tip response of its family
-  Eigen::VectorXd energy_full_;    // per case: fᵀ·K⁻¹·f, the static response's ‖u‖²_K
-  Eigen::VectorXd energy_scale_;   // per case: the largest of its family
-  Eigen::VectorXd omega_;          // full body, frame_b free [rad/s], ascending
-  Eigen::MatrixXd m_phi_;          // m_ff·φ of the full body's modes, N × N
-  Eigen::VectorXd share_;          // s_j, the largest over the cases
-  Eigen::VectorXd overshoot_;      // exp(−π·ζ_j/√(1 − ζ_j²)), 0 when over-damped
-  Eigen::VectorXd span_;           // the phase a frequency error acts over [rad]
+  /// Modes of the full body of one frequency (a square section's bending pair), 1e-8.
+  struct Group {
+    int first = 0, size = 1;  // ranks, 0-based
+    double omega = 0.0;       // [rad/s]
+    double share = 0.0;       // s, the largest over the cases
+    double overshoot = 0.0;   // exp(−π·ζ/√(1 − ζ²)), 0 when over-damped
+    double span = 0.0;        // the phase a frequency error acts over [rad]
+  };
+  SparseMatrixd K_, mff_;         // of the full body (copies: a check outlives its data)
+  Eigen::MatrixXd loads_;         // N × cases
+  Eigen::MatrixXd static_full_;   // N × cases: K⁻¹·f
+  Eigen::MatrixXd tip_full_;      // 6 × cases, weighted
+  Eigen::VectorXd scale_;         // per case: the largest weighted tip response of its family
+  Eigen::VectorXd energy_full_;   // per case: fᵀ·K⁻¹·f, the static response's ‖u‖²_K
+  Eigen::VectorXd energy_scale_;  // per case: the largest of its family
+  Eigen::MatrixXd m_phi_;         // m_ff·φ of the full body's modes, N × N
+  std::vector<Group> groups_;
   Eigen::Matrix<double, 6, 1> w_;  // tip weights (1, 1, 1, L, L, L)
   std::array<int, 6> tip_{};       // frame_b's dofs
 };
@@ -119,17 +131,28 @@ class TruncationCheck {
 /// Static condensation of the dofs `condensed` (indices into q, none of frame_b's): they keep
 /// no dynamics of their own but follow the others quasi-statically, q_c = −K_cc⁻¹·K_cr·q_r, so
 /// their inertia is carried only as the retained dofs drag them (Guyan). The columns: frame_b's
-/// six dofs, then the other retained dofs in their order, each with the condensed response.
-/// Statics under loads on the retained dofs are exact; the reduced mass Φᵀ·m_ff·Φ stays positive
-/// definite (Φ has full column rank), so the body stays an ODE in its coordinates and the DAE's
-/// index is unchanged. `frequencies` is empty.
-/// @throws ParameterError naming `owner` when a condensed dof is frame_b's or K_cc is singular.
-ModalBasis static_condensation_basis(const FlexibleData& full, const std::vector<int>& condensed,
-                                     const std::string& owner);
+/// six dofs, then the other retained dofs in their order, each with the condensed response;
+/// sparse (only the retained dofs the condensed ones couple to get a response), so a fine mesh
+/// costs O(N). Statics under loads on the retained dofs are exact; the reduced mass Φᵀ·m_ff·Φ
+/// stays positive definite (Φ has full column rank), so the body stays an ODE in its
+/// coordinates and the DAE's index is unchanged.
+/// @throws ParameterError naming `owner`.quasi_static when a condensed dof is frame_b's or K_cc
+///   is not positive definite.
+SparseMatrixd static_condensation_basis(const FlexibleData& full, const std::vector<int>& condensed,
+                                        const std::string& owner);
+
+/// The `count` lowest frequencies [Hz] of K·x = ω²·M·x (K positive definite, sparse), ascending,
+/// by subspace iteration with a sparse factorisation of K: for FE bodies too large for a dense
+/// eigensolver. Converged to 1e-12 relative, or after 500 iterations (the last estimate).
+Eigen::VectorXd lowest_frequencies(const SparseMatrixd& K, const SparseMatrixd& M, int count);
 
 /// `full` seen through `basis`: the reduced FlexibleData, frame_b's dofs first.
 std::shared_ptr<const FlexibleData> reduce_to_modes(const FlexibleData& full,
                                                     const ModalBasis& basis,
+                                                    const std::string& owner);
+/// The same through any basis whose first six columns are frame_b's dofs (sparse).
+std::shared_ptr<const FlexibleData> reduce_to_modes(const FlexibleData& full,
+                                                    const SparseMatrixd& phi,
                                                     const std::string& owner);
 
 /// η of a full deformation q (N values): frame_b's six values exactly, and the normal modes'

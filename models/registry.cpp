@@ -62,9 +62,9 @@ std::vector<ParamSpec> modal_param_specs() {
            "1, with modes = 0: the interior's axial and torsion dofs condensed statically (no "
            "dynamics of their own)",
            ParamRange::count(0, 1)},
-          {"mode_tol", 1e-3, "1",
-           "modes = auto: tip error target, relative, of the static-correction and frequency "
-           "criteria",
+          {"mode_tol", kDefaultModeTol, "1",
+           "modes = auto: the target of its two truncation estimates (static correction, "
+           "frequency), relative",
            ParamRange::between(1e-12, 0.5)}};
 }
 
@@ -74,11 +74,12 @@ ModalChoice modal_choice(const ParamValues& p) {
   c.f_max = p("f_max");
   c.mode_tol = p("mode_tol");
   c.quasi_static = p.count("quasi_static") == 1;
+  const std::string modes = c.modes == -1 ? "auto" : std::to_string(c.modes);
   if (c.f_max != 0.0 && c.modes != 0)
-    p.reject("f_max", "is a choice of modes of its own: give it with modes = 0 (modes = " +
-                          exact_text(c.modes) + ")");
-  if (c.mode_tol != 1e-3 && c.modes != -1)
-    p.reject("mode_tol", "applies to modes = auto only (modes = " + exact_text(c.modes) + ")");
+    p.reject("f_max",
+             "is a choice of modes of its own: give it with modes = 0 (modes = " + modes + ")");
+  if (c.mode_tol != kDefaultModeTol && c.modes != -1)
+    p.reject("mode_tol", "applies to modes = auto only (modes = " + modes + ")");
   return c;
 }
 
@@ -144,6 +145,7 @@ ParamValues resolve_params(const ModelSpec& spec,
   for (const ParamSpec& p : spec.params)
     if (!p.range.contains(v[p.name]))
       throw ParameterError(spec.name + "." + p.name + ": " + p.range.rule() +
+                           (p.words.empty() ? "" : " or " + p.words[0].word) +
                            (p.unit == "1" ? "" : " [" + p.unit + "]") + " (got " +
                            exact_text(v[p.name]) + ")");
   return ParamValues(spec.name, std::move(v));

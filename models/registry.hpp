@@ -101,9 +101,11 @@ SolverOptions rigid_model_defaults(double t_end, double dt_out);
 std::vector<ParamSpec> modal_param_specs();
 /// Those parameters' values, checked together: f_max only with modes = 0, a mode_tol other than
 /// its default only with modes = auto. `modes` is DynBeam::kAutoModes (−1) for auto.
+/// mode_tol's default, as DynBeam::Params has it.
+inline constexpr double kDefaultModeTol = 1e-3;
 struct ModalChoice {
   int modes = 0;
-  double f_max = 0.0, mode_tol = 1e-3;
+  double f_max = 0.0, mode_tol = kDefaultModeTol;
   bool quasi_static = false;
 };
 ModalChoice modal_choice(const ParamValues& p);

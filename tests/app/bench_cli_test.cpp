@@ -117,6 +117,35 @@ TEST(BenchWp, QuickStudyWritesEveryRunWithErrorsAgainstTheReference) {
 }
 
 // Without gnuplot on the PATH the study still writes its table, and says why there is no chart.
+TEST(BenchWp, ModesComparesEachChoiceWithTheFullBeamsReference) {
+  // --modes: one build per entry, every run measured against the full beam's exact solution,
+  // so a modal beam's error cannot fall below its truncation (6 normal modes leave about 1e-4
+  // of the peak out over 0.02 s; the full beam at rtol 1e-8 is within 1e-8)
+  const std::string d = scratch_dir();
+  const auto o = test::run_cli(
+      "bench wp ForceXZTorqueXZ --quick --repeat 1 --modes '0, 6,qs' --out " + d, 300);
+  ASSERT_EQ(o.status, 0) << o.err;
+  const Table t = read_table(d + "/wp.csv");
+  ASSERT_EQ(t.rows.size(), 18u);  // 6 runs per build
+  std::map<std::string, double> best;
+  for (const auto& r : t.rows) {
+    if (r.at("status") != "ok") continue;
+    const double e = std::stod(r.at("max_tip_error_over_peak"));
+    auto it = best.find(r.at("modes"));
+    if (it == best.end() || e < it->second) best[r.at("modes")] = e;
+  }
+  ASSERT_EQ(best.size(), 3u) << test::slurp(d + "/wp.csv");
+  EXPECT_LT(best["full beam"], 1e-7);
+  EXPECT_GT(best["6 modes"], 1e-6);  // the truncation
+  EXPECT_LT(best["6 modes"], 1e-2);
+  EXPECT_GT(best["quasi-static"], 1e-7);
+  EXPECT_THAT(o.out, HasSubstr("against the exact modal solution of the full FE beam"));
+  const auto bad =
+      test::run_cli("bench wp ForceXZTorqueXZ --quick --modes 0,auto:x --out " + d, 60);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--modes: entry 'auto:x' is not auto:TOL"));
+}
+
 TEST(BenchWp, WithoutGnuplotSaysSoAndKeepsTheTable) {
   const std::string d = scratch_dir();
   const std::string bin = test::scratch("_bin");

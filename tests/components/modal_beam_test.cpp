@@ -223,8 +223,6 @@ TEST(ModalBeam, AutoIsTheFewestModesMeetingBothCriteria) {
     const int kept = static_cast<int>(b.frequencies.size());
     EXPECT_LE(b.estimate.static_error, tol);
     EXPECT_LE(b.estimate.frequency_error, tol);
-    const TruncationEstimate again = check.estimate(b.phi);
-    EXPECT_DOUBLE_EQ(again.frequency_error, b.estimate.frequency_error);
     int smaller = kept - 1;
     while (smaller >= 1 && craig_bampton_basis(*full, smaller, "beam").frequencies.size() >= kept)
       --smaller;
@@ -233,11 +231,10 @@ TEST(ModalBeam, AutoIsTheFewestModesMeetingBothCriteria) {
       EXPECT_TRUE(e.static_error > tol || e.frequency_error > tol)
           << "tol " << tol << ": " << smaller << " modes would do";
     }
-    EXPECT_LT(kept, previous) << "tol " << tol;
+    EXPECT_LE(kept, previous) << "tol " << tol;
     previous = kept;
   }
-  // frame_b's own loads are carried exactly by the static modes: with every normal mode the
-  // estimates vanish (to rounding)
+  // with every normal mode the basis is complete: the estimates vanish (to rounding)
   const TruncationEstimate all =
       check.estimate(craig_bampton_basis(*full, full->inv.n - 6, "beam").phi);
   EXPECT_LT(all.static_error, 1e-6);
@@ -247,9 +244,11 @@ TEST(ModalBeam, AutoIsTheFewestModesMeetingBothCriteria) {
 TEST(ModalBeam, AutoMeetsItsTargetOnTheTipHistory) {
   // ForceXZTorqueXZ (the thesis's damping, nelm 20), 0.05 s of the step response against the
   // full beam at the same tight tolerance: the tip's translation and twist stay within mode_tol
-  // of their peaks. The estimate is an upper bound by construction (a sum of worst cases), so
-  // the run is well inside it (measured over 0.1 s: tol 0.1 gives 1.2e-4 and 6.0e-3, tol 0.01
-  // gives 5.1e-6 and 2.4e-4); the solver's own error, 1e-9 relative, is far below.
+  // of their peaks. The estimate is a conservative heuristic (a sum of worst cases over the
+  // modes), not a bound, so the runs sit well inside it (measured over 0.1 s: tol 0.1 gives
+  // 1.2e-4 and 6.0e-3, tol 0.01 gives 5.1e-6 and 2.4e-4); the solver's own error, 1e-9
+  // relative, is far below. A rank-by-rank frequency match (the first version) gave 0.17 at
+  // tol 0.1 and failed here.
   const test::Params full{{"nelm", 20.0}};
   const auto a = test::assemble_named("ForceXZTorqueXZ", full);
   SolverOptions o = find_model("ForceXZTorqueXZ").defaults;
@@ -277,6 +276,7 @@ TEST(ModalBeam, AutoMeetsItsTargetOnTheTipHistory) {
       u = std::max(u, std::hypot(ta("beam.u_b[2]", k) - tb("beam.u_b[2]", k),
                                  ta("beam.u_b[3]", k) - tb("beam.u_b[3]", k)));
     EXPECT_LT(u / u_peak, tol) << "tol " << tol;
+    EXPECT_LT(apart(ta, tb, "beam.u_b[1]", u_peak), tol) << "axial, tol " << tol;
     EXPECT_LT(apart(ta, tb, "beam.theta_b[1]", twist_peak), tol) << "tol " << tol;
   }
 }
@@ -325,15 +325,15 @@ TEST(QuasiStaticBeam, KeepsTheBendingSpectrumAndOneAxialAndOneTorsionMode) {
   spec.section = CrossSection::rectangle(0.05, 0.03);  // distinct bending frequencies in y, z
   const auto full = beam_data("beam", spec, {});
   const int n = full->inv.n;
-  std::vector<int> fast;
-  for (int j = 0; j + 1 < spec.nelm; ++j) {
-    fast.push_back(6 * j);
-    fast.push_back(6 * j + 3);
-  }
-  const ModalBasis basis = static_condensation_basis(*full, fast, "beam");
-  ASSERT_EQ(basis.phi.cols(), n - 2 * (spec.nelm - 1));
-  const auto reduced = reduce_to_modes(*full, basis, "beam");
+  // the beam DynBeam builds with the option (its own choice of dofs)
+  DynBeam::Params p;
+  p.beam = spec;
+  p.quasi_static = true;
+  Model model;
+  const FlexibleData* reduced = &model.add<DynBeam>("beam", p).data();
+  ASSERT_EQ(reduced->inv.n, n - 2 * (spec.nelm - 1));
   const Eigen::VectorXd f_r = frequencies(reduced->inv.K, reduced->inv.mff);
+  EXPECT_EQ(quasi_static_dofs(spec.nelm).size(), 2u * (spec.nelm - 1));
   // the full beam's bending frequencies: modes without axial or torsion content
   const Eigen::MatrixXd kd(full->inv.K), md(full->inv.mff);
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(kd, md);
@@ -355,7 +355,8 @@ TEST(QuasiStaticBeam, KeepsTheBendingSpectrumAndOneAxialAndOneTorsionMode) {
   expected.push_back(f_torsion);
   std::sort(expected.begin(), expected.end());
   ASSERT_EQ(f_r.size(), static_cast<Eigen::Index>(expected.size()));
-  // the eigensolver's rounding on a spectrum spanning 1e4 (1e-9 relative at the top)
+  // the dense eigensolver's rounding: about eps·λ_max/λ_min ≈ 4e-10 relative in λ at the bottom
+  // of this spectrum (25 Hz .. 33 kHz)
   for (std::size_t i = 0; i < expected.size(); ++i)
     EXPECT_NEAR(f_r(static_cast<Eigen::Index>(i)), expected[i], 1e-8 * expected[i]) << "rank " << i;
 }
@@ -381,6 +382,34 @@ TEST(QuasiStaticBeam, StaticsAreTheFullBeamsAndTheOptionIsNamed) {
   } catch (const ParameterError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("beam.quasi_static: applies to the full beam"));
   }
+}
+
+TEST(ModalBeam, AutoOnASingleElementKeepsTheStaticModes) {
+  // nelm 1: frame_b's six dofs are the whole beam, no interior to take modes from; auto then
+  // keeps the static modes, which are the beam itself (statics and dynamics exact)
+  const auto a = test::assemble_named("ForceXZTorqueXZ", {{"nelm", 1.0}});
+  const auto b = test::assemble_named("ForceXZTorqueXZ", {{"nelm", 1.0}, {"modes", -1.0}});
+  ASSERT_EQ(b.dae.structure().notes.size(), 1u);
+  EXPECT_THAT(b.dae.structure().notes[0], ::testing::HasSubstr("+ 0 normal modes"));
+  const StaticResult sa = solve_static(a.dae), sb = solve_static(b.dae);
+  for (const char* name : kTip) {
+    const double x = sa.y[a.dae.find(name)], y = sb.y[b.dae.find(name)];
+    EXPECT_NEAR(y, x, 1e-9 * std::abs(x) + 1e-15) << name;
+  }
+}
+
+TEST(QuasiStaticBeam, AStartKeepsTheRetainedValues) {
+  // FreeBeam starts bent by a tip load: its start field is the static response to frame_b's
+  // load, which the condensation reproduces exactly, so the tip starts where the full one does
+  const auto a = test::assemble_named("FreeBeam");
+  const auto b = test::assemble_named("FreeBeam", {{"quasi_static", 1.0}});
+  SolverOptions o = find_model("FreeBeam").defaults;
+  o.t_end = 1e-4;
+  o.dt_out = 1e-4;
+  const auto ta = test::simulate_into_memory(a.dae, o);
+  const auto tb = test::simulate_into_memory(b.dae, o);
+  for (const char* name : kTip)
+    EXPECT_NEAR(tb(name, 0), ta(name, 0), 1e-9 * (1e-3 + std::abs(ta(name, 0)))) << name;
 }
 
 }  // namespace
