@@ -99,18 +99,13 @@ DynBeam::Modal body_params(const std::string& name, const DynBeam::Params& p) {
                      {},
                      {}};
   FlexibleBody::Params& body = out.body;
-  if (p.modes < 0 && p.modes != DynBeam::kAutoModes)
-    throw ParameterError(name + ".modes: must be 0 (the full beam), at least 1, or auto, got " +
-                         std::to_string(p.modes));
   if (p.quasi_static && (p.modes != 0 || p.f_max != 0.0))
     throw ParameterError(
         name + ".quasi_static: applies to the full beam, not with modes or f_max " + "(modes " +
         std::to_string(p.modes) + ", f_max " + exact_text(p.f_max) +
         " Hz): the normal modes already leave the high axial and torsion modes out");
   if (p.modes == 0 && p.f_max == 0.0 && !p.quasi_static) return out;
-  if (p.modes != 0 && p.f_max != 0.0)
-    throw ParameterError(name + ".f_max: give either modes or f_max, not both (modes " +
-                         std::to_string(p.modes) + ", f_max " + exact_text(p.f_max) + " Hz)");
+  (void)mode_selection(p.modes, p.f_max, p.mode_tol, name);  // checks the choice first
   const FlexibleData& full = *body.data;
   const int n = full.inv.n, segments = std::max(p.segments, 1);
   auto check_start = [&](const Eigen::VectorXd& q, const char* what) {
@@ -149,13 +144,7 @@ DynBeam::Modal body_params(const std::string& name, const DynBeam::Params& p) {
     out.quasi_static = true;
     return out;
   }
-  ModeSelection selection;
-  if (p.modes == DynBeam::kAutoModes)
-    selection.tol = p.mode_tol;
-  else if (p.modes > 0)
-    selection.count = p.modes;
-  else
-    selection.f_max = p.f_max;
+  const ModeSelection selection = mode_selection(p.modes, p.f_max, p.mode_tol, name);
   const ModalBasis basis = craig_bampton_basis(full, selection, name);
   const int nm = static_cast<int>(basis.phi.cols());
   auto project = [&](const Eigen::VectorXd& q) {
@@ -170,7 +159,7 @@ DynBeam::Modal body_params(const std::string& name, const DynBeam::Params& p) {
   body.qd_start = project(p.qd_start);
   body.data = reduce_to_modes(full, basis, name);
   out.frequencies = basis.frequencies;
-  out.choice = basis.choice;
+  out.choice = modal_note(name, basis);
   if (selection.count != 0 && basis.frequencies.size() != selection.count)
     out.choice += "; one more keeps a pair of equal frequencies whole";
   return out;
@@ -180,22 +169,9 @@ DynBeam::Modal body_params(const std::string& name, const DynBeam::Params& p) {
 
 void DynBeam::describe(std::vector<std::string>& lines) const {
   if (choice_.empty()) return;
-  if (quasi_static_) {
-    lines.push_back(name() + ": " + choice_ + ", " + std::to_string(data().inv.n) +
-                    " deformation coordinates");
-    return;
-  }
-  std::ostringstream s;
-  s << name() << ": modal, 6 static modes of frame_b + " << frequencies_.size()
-    << " normal modes with frame_b held";
-  if (frequencies_.size() > 0) {
-    s << " (";
-    for (Eigen::Index m = 0; m < frequencies_.size(); ++m)
-      s << (m ? ", " : "") << std::setprecision(4) << frequencies_(m);
-    s << " Hz)";
-  }
-  s << "; " << choice_;
-  lines.push_back(s.str());
+  lines.push_back(quasi_static_ ? name() + ": " + choice_ + ", " + std::to_string(data().inv.n) +
+                                      " deformation coordinates"
+                                : choice_);
 }
 
 DynBeam::DynBeam(const std::string& name, const Params& p)

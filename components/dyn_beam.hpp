@@ -38,6 +38,7 @@
 #include <utility>
 
 #include "components/flexible_body.hpp"
+#include "components/modal.hpp"
 
 namespace flexframe {
 
@@ -63,7 +64,7 @@ struct RayleighDamping {
 class DynBeam : public FlexibleBody {
  public:
   /// Params::modes for `modes = auto`.
-  static constexpr int kAutoModes = -1;
+  static constexpr int kAutoModes = flexframe::kAutoModes;
   /// What the constructor derives from Params: the body's parameters, the normal modes'
   /// frequencies and how they were chosen (dyn_beam.cpp).
   struct Modal;
@@ -103,7 +104,7 @@ class DynBeam : public FlexibleBody {
   DynBeam(const std::string& name, const Params& p, Modal body);
   BeamSpec beam_;
   Eigen::VectorXd frequencies_;
-  std::string choice_;  // how the modes were chosen
+  std::string choice_;  // the line describe() shows: the modes kept and how they were chosen
   bool quasi_static_ = false;
 };
 

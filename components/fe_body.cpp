@@ -535,31 +535,9 @@ FeBody::Built build_fe_body(const std::string& name, const FeModel& fe, const Fe
   out.body.data = full;
   out.body.start = p.start;
   if (p.modes == 0 && p.f_max == 0.0) return out;
-  if (p.modes != 0 && p.f_max != 0.0)
-    throw ParameterError(name + ".f_max: give either modes or f_max, not both (modes " +
-                         std::to_string(p.modes) + ", f_max " + exact_text(p.f_max) + " Hz)");
-  if (p.modes < 0 && p.modes != DynBeam::kAutoModes)
-    throw ParameterError(name + ".modes: must be 0 (every dof), at least 1, or auto, got " +
-                         std::to_string(p.modes));
-  ModeSelection s;
-  if (p.modes == DynBeam::kAutoModes)
-    s.tol = p.mode_tol;
-  else if (p.modes > 0)
-    s.count = p.modes;
-  else
-    s.f_max = p.f_max;
-  const ModalBasis basis = craig_bampton_basis(*full, s, name);
-  std::ostringstream note;
-  note << name << ": modal, 6 static modes of frame_b + " << basis.frequencies.size()
-       << " normal modes with frame_b held";
-  if (basis.frequencies.size() > 0) {
-    note << " (" << std::setprecision(4);
-    for (Eigen::Index m = 0; m < basis.frequencies.size(); ++m)
-      note << (m ? ", " : "") << basis.frequencies(m);
-    note << " Hz)";
-  }
-  note << "; " << basis.choice;
-  out.notes.push_back(note.str());
+  const ModalBasis basis =
+      craig_bampton_basis(*full, mode_selection(p.modes, p.f_max, p.mode_tol, name), name);
+  out.notes.push_back(modal_note(name, basis));
   out.body.data = reduce_to_modes(*full, basis, name);
   return out;
 }

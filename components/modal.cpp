@@ -275,6 +275,38 @@ TruncationEstimate TruncationCheck::estimate(const Eigen::MatrixXd& phi) const {
   return e;
 }
 
+ModeSelection mode_selection(int modes, double f_max, double mode_tol, const std::string& owner) {
+  const std::string given = modes == kAutoModes ? "auto" : std::to_string(modes);
+  if (modes < 0 && modes != kAutoModes)
+    throw ParameterError(
+        owner + ".modes: must be 0 (no modal reduction), at least 1, or auto, got " + given);
+  if (modes != 0 && f_max != 0.0)
+    throw ParameterError(owner + ".f_max: give either modes or f_max, not both (modes " + given +
+                         ", f_max " + exact_text(f_max) + " Hz)");
+  ModeSelection s;
+  if (modes == kAutoModes)
+    s.tol = mode_tol;
+  else if (modes > 0)
+    s.count = modes;
+  else
+    s.f_max = f_max;
+  return s;
+}
+
+std::string modal_note(const std::string& owner, const ModalBasis& basis) {
+  std::ostringstream s;
+  s << owner << ": modal, 6 static modes of frame_b + " << basis.frequencies.size()
+    << " normal modes with frame_b held";
+  if (basis.frequencies.size() > 0) {
+    s << " (" << std::setprecision(4);
+    for (Eigen::Index m = 0; m < basis.frequencies.size(); ++m)
+      s << (m ? ", " : "") << basis.frequencies(m);
+    s << " Hz)";
+  }
+  s << "; " << basis.choice;
+  return s.str();
+}
+
 ModalBasis craig_bampton_basis(const FlexibleData& full, int modes, const std::string& owner) {
   if (modes < 1)
     throw ParameterError(owner + ".modes: must be between 1 and " + std::to_string(full.inv.n - 6) +

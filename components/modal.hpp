@@ -31,6 +31,9 @@
 
 namespace flexframe {
 
+/// `modes = auto` as a count parameter (DynBeam::Params::modes, FeBody::Params::modes).
+inline constexpr int kAutoModes = -1;
+
 /// How the normal modes are chosen; exactly one of the three is set.
 struct ModeSelection {
   int count = 0;       ///< n >= 1: the n lowest (a pair of equal frequencies kept whole)
@@ -51,6 +54,11 @@ struct TruncationEstimate {
   double worst_frequency = 0;  ///< its frequency in the full body [Hz]
 };
 
+/// The selection a component's parameters ask for: modes n >= 1, or kAutoModes with mode_tol,
+/// or modes 0 with f_max > 0.
+/// @throws ParameterError naming `owner`.modes or .f_max (both given, a negative count).
+ModeSelection mode_selection(int modes, double f_max, double mode_tol, const std::string& owner);
+
 /// The Craig–Bampton basis of `full` (module header).
 struct ModalBasis {
   Eigen::MatrixXd phi;          ///< N × (6 + normal modes kept): q = phi·η
@@ -58,6 +66,10 @@ struct ModalBasis {
   std::string choice;           ///< how they were chosen, one line (for `flexframe structure`)
   TruncationEstimate estimate;  ///< for an `auto` choice
 };
+
+/// One line for `flexframe structure`: "<owner>: modal, 6 static modes of frame_b + n normal
+/// modes with frame_b held (f1, f2, ... Hz); <how they were chosen>".
+std::string modal_note(const std::string& owner, const ModalBasis& basis);
 
 /// @throws ParameterError naming `owner`.modes when modes < 1 or more than N − 6.
 ModalBasis craig_bampton_basis(const FlexibleData& full, int modes, const std::string& owner);

@@ -170,11 +170,10 @@ TEST(ModalBeam, StatesAreTheModalCoordinatesAndBadCountsAreNamed) {
   }
 }
 
-TEST(ModalBeam, AStartedFreeBeamStartsFromItsProjection) {
-  // FreeBeam starts bent: its full start deformation lies in the span of the static modes
-  // (a tip-loaded shape), so the modal beam's starting tip is the full one's
+/// FreeBeam's starting tip with `reduction` equals the full beam's (to 1e-9 of it, 1e-12 m).
+void expect_the_full_start(const test::Params& reduction) {
   const auto a = test::assemble_named("FreeBeam");
-  const auto b = test::assemble_named("FreeBeam", {{"modes", 3.0}});
+  const auto b = test::assemble_named("FreeBeam", reduction);
   SolverOptions o = find_model("FreeBeam").defaults;
   o.t_end = 1e-4;
   o.dt_out = 1e-4;
@@ -182,6 +181,12 @@ TEST(ModalBeam, AStartedFreeBeamStartsFromItsProjection) {
   const auto tb = test::simulate_into_memory(b.dae, o);
   for (const char* name : kTip)
     EXPECT_NEAR(tb(name, 0), ta(name, 0), 1e-9 * (1e-3 + std::abs(ta(name, 0)))) << name;
+}
+
+TEST(ModalBeam, AStartedFreeBeamStartsFromItsProjection) {
+  // FreeBeam starts bent: its full start deformation lies in the span of the static modes
+  // (a tip-loaded shape), so the modal beam's starting tip is the full one's
+  expect_the_full_start({{"modes", 3.0}});
 }
 
 TEST(ModalBeam, FMaxKeepsEveryNormalModeUpToIt) {
@@ -401,15 +406,7 @@ TEST(ModalBeam, AutoOnASingleElementKeepsTheStaticModes) {
 TEST(QuasiStaticBeam, AStartKeepsTheRetainedValues) {
   // FreeBeam starts bent by a tip load: its start field is the static response to frame_b's
   // load, which the condensation reproduces exactly, so the tip starts where the full one does
-  const auto a = test::assemble_named("FreeBeam");
-  const auto b = test::assemble_named("FreeBeam", {{"quasi_static", 1.0}});
-  SolverOptions o = find_model("FreeBeam").defaults;
-  o.t_end = 1e-4;
-  o.dt_out = 1e-4;
-  const auto ta = test::simulate_into_memory(a.dae, o);
-  const auto tb = test::simulate_into_memory(b.dae, o);
-  for (const char* name : kTip)
-    EXPECT_NEAR(tb(name, 0), ta(name, 0), 1e-9 * (1e-3 + std::abs(ta(name, 0)))) << name;
+  expect_the_full_start({{"quasi_static", 1.0}});
 }
 
 }  // namespace
