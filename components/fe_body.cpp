@@ -1,5 +1,6 @@
 #include "components/fe_body.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
@@ -59,7 +60,7 @@ int whole_number(const std::string& text, const std::string& where) {
     used = 0;
   }
   if (used != text.size() || v < 0 || v > 2000000000)
-    throw ParameterError(where + ": '" + text + "' is not a node number");
+    throw ParameterError(where + ": '" + text + "' is not a whole number");
   return static_cast<int>(v);
 }
 
@@ -84,20 +85,41 @@ SparseMatrixd read_matrix(const std::string& path, const std::string& owner) {
       (w[3] != "real" && w[3] != "integer") || (w[4] != "symmetric" && w[4] != "general"))
     throw ParameterError(where + ": line 1 must be '%%MatrixMarket matrix coordinate real " +
                          "symmetric' (or general), got '" + banner + "'");
-  // the size line and the count of entries, so that a short file is named, not half read
+  // A pass that checks every line before MarketIO reads the file: it reads entries with sscanf
+  // and would take "1 1" (no value), "1 1 1.5D+03" (1.5) or extra fields without a word, and
+  // a blank line inside the data as an entry at (−1, −1)
   std::string line;
   long rows = -1, cols = -1, entries = -1, counted = 0;
-  while (std::getline(in, line)) {
+  for (int number = 2; std::getline(in, line); ++number) {
     const std::string t = trim(line);
-    if (t.empty() || t[0] == '%') continue;
+    const std::string at = where + " line " + std::to_string(number);
+    if (rows < 0 && (t.empty() || t[0] == '%')) continue;
+    if (t.empty()) throw ParameterError(at + ": a blank line among the entries");
+    if (t[0] == '%') throw ParameterError(at + ": a comment among the entries");
+    std::istringstream fields_in(t);
+    std::vector<std::string> f;
+    for (std::string x; fields_in >> x;) f.push_back(x);
     if (rows < 0) {
-      std::istringstream size(t);
-      if (!(size >> rows >> cols >> entries) || rows <= 0 || cols <= 0 || entries < 0)
-        throw ParameterError(where + ": the size line must be 'rows columns entries', got '" + t +
+      if (f.size() != 3)
+        throw ParameterError(at + ": the size line must be 'rows columns entries', got '" + t +
                              "'");
-    } else {
-      ++counted;
+      rows = whole_number(f[0], at);
+      cols = whole_number(f[1], at);
+      entries = whole_number(f[2], at);
+      if (rows <= 0 || cols <= 0)
+        throw ParameterError(at + ": the size line must be 'rows columns entries', got '" + t +
+                             "'");
+      continue;
     }
+    if (f.size() != 3) throw ParameterError(at + ": expected 'row column value', got '" + t + "'");
+    const long i = whole_number(f[0], at), j = whole_number(f[1], at);
+    if (i < 1 || i > rows || j < 1 || j > cols)
+      throw ParameterError(at + ": entry (" + f[0] + ", " + f[1] + ") lies outside the " +
+                           std::to_string(rows) + " × " + std::to_string(cols) + " matrix");
+    double v = 0.0;
+    std::string why;
+    if (!parse_number(f[2], v, why)) throw ParameterError(at + ": value '" + f[2] + "' " + why);
+    ++counted;
   }
   if (rows < 0) throw ParameterError(where + ": no size line");
   if (rows != cols)
@@ -137,10 +159,15 @@ SparseMatrixd read_matrix(const std::string& path, const std::string& owner) {
     diagonal.setFromTriplets(d.begin(), d.end());
     a = SparseMatrixd(a + upper - diagonal);
   } else {
-    const double scale = a.size() ? Eigen::MatrixXd(a).cwiseAbs().maxCoeff() : 0.0;
-    const double asym = SparseMatrixd(a - SparseMatrixd(a.transpose())).norm();
-    if (asym > 1e-12 * scale * std::sqrt(static_cast<double>(a.nonZeros()) + 1.0))
-      throw ParameterError(where + ": not symmetric (‖A − Aᵀ‖ = " + exact_text(asym) + ")");
+    // symmetric to rounding, entry by entry, then made exactly so
+    const SparseMatrixd t = a.transpose();
+    const double scale = a.nonZeros() ? a.coeffs().cwiseAbs().maxCoeff() : 0.0;
+    const SparseMatrixd asym = a - t;
+    const double worst = asym.nonZeros() ? asym.coeffs().cwiseAbs().maxCoeff() : 0.0;
+    if (worst > 1e-12 * scale)
+      throw ParameterError(where + ": not symmetric (max |A − Aᵀ| = " + exact_text(worst) +
+                           " against max |A| = " + exact_text(scale) + ")");
+    a = 0.5 * (a + t);
   }
   a.prune(0.0);
   a.makeCompressed();
@@ -337,6 +364,18 @@ std::shared_ptr<const FlexibleData> fe_body_data(const FeModel& fe, const Raylei
   I.m = R_t.col(0).dot(MR_t.col(0));
   if (!(I.m > 0.0))
     throw ParameterError(owner + ": mass.mtx gives a mass of " + exact_text(I.m) + " kg");
+  {
+    // a rigid translation carries the same mass along each axis, and no force across
+    const Mat3d mt = R_t.transpose() * MR_t;
+    const double off = (mt - I.m * Mat3d::Identity()).cwiseAbs().maxCoeff();
+    if (off > 1e-10 * I.m)
+      throw ParameterError(owner +
+                           ": mass.mtx moves the mass of a rigid translation unevenly "
+                           "(R_tᵀ·M·R_t = diag(" +
+                           exact_text(mt(0, 0)) + ", " + exact_text(mt(1, 1)) + ", " +
+                           exact_text(mt(2, 2)) + ") kg, off by " + exact_text(off) +
+                           "): every node needs its translations in all three directions");
+  }
   const Mat3d C = R_t.transpose() * MR_w;  // C_kj = e_k·(e_j × Ū) = ε_kjm·Ū_m
   for (int m = 0; m < 3; ++m) {
     double u = 0.0;
@@ -368,33 +407,40 @@ std::shared_ptr<const FlexibleData> fe_body_data(const FeModel& fe, const Raylei
   std::array<Eigen::RowVectorXd, 9> US_sym;
   if (!rotations) {
     // solid elements: M = m_ab ⊗ I₃, checked; then every invariant is exact
-    const double scale = Eigen::VectorXd(fe.M.diagonal()).cwiseAbs().maxCoeff();
+    for (const auto& [node, idx] : trans)
+      for (int d = 0; d < 3; ++d)
+        if (idx[d] < 0)
+          throw ParameterError(owner + ": node " + std::to_string(node) + " has no dof " +
+                               std::to_string(node) + "." + std::to_string(d + 1) +
+                               ": a node of solid elements needs all three translations");
+    auto diagonal = [&](int i) { return std::abs(fe.M.coeff(i, i)); };
     std::vector<std::vector<Eigen::Triplet<double>>> s(9);
     for (int c = 0; c < fe.M.outerSize(); ++c)
       for (SparseMatrixd::InnerIterator it(fe.M, c); it; ++it) {
         const FeModel::Dof &di = fe.dofs[it.row()], &dj = fe.dofs[c];
-        const double expected =
-            di.direction == dj.direction
-                ? fe.M.coeff(trans.at(di.node)[0] >= 0 ? trans.at(di.node)[0] : it.row(),
-                             trans.at(dj.node)[0] >= 0 ? trans.at(dj.node)[0] : c)
-                : 0.0;
-        if (std::abs(it.value() - expected) > 1e-10 * scale)
+        const auto &a_idx = trans.at(di.node), &b_idx = trans.at(dj.node);
+        // every stored entry against the x–x one, and each x–x one against y–y and z–z
+        const double scale = 1e-10 * std::sqrt(diagonal(a_idx[0]) * diagonal(b_idx[0]));
+        auto refuse = [&](int d, int e, double got, double expected) {
           throw ParameterError(
               owner + ": mass.mtx is not that of solid elements (one shape function per node for " +
-              "x, y and z): M(" + std::to_string(di.node) + "." + std::to_string(di.direction) +
-              ", " + std::to_string(dj.node) + "." + std::to_string(dj.direction) +
-              ") = " + exact_text(it.value()) + " against " + exact_text(expected) +
-              "; export without constraints (docs/fe-import.md)");
+              "x, y and z): M(" + std::to_string(di.node) + "." + std::to_string(d) + ", " +
+              std::to_string(dj.node) + "." + std::to_string(e) + ") = " + exact_text(got) +
+              " against " + exact_text(expected) + "; export without constraints or *TRANSFORM " +
+              "(docs/fe-import.md)");
+        };
+        const double xx = fe.M.coeff(a_idx[0], b_idx[0]);
+        const double expected = di.direction == dj.direction ? xx : 0.0;
+        if (std::abs(it.value() - expected) > scale)
+          refuse(di.direction, dj.direction, it.value(), expected);
         if (di.direction != 1 || dj.direction != 1) continue;
+        for (int d = 1; d < 3; ++d) {
+          const double same = fe.M.coeff(a_idx[d], b_idx[d]);
+          if (std::abs(same - xx) > scale) refuse(d + 1, d + 1, same, xx);
+        }
         // the scalar block m_ab at (a_k, b_l) for every pair of directions
         for (int k = 0; k < 3; ++k)
-          for (int l = 0; l < 3; ++l) {
-            const int r = trans.at(di.node)[k], q = trans.at(dj.node)[l];
-            if (r < 0 || q < 0)
-              throw ParameterError(owner + ": node " + std::to_string(di.node) + " or " +
-                                   std::to_string(dj.node) + " lacks a translational dof");
-            s[3 * k + l].emplace_back(r, q, it.value());
-          }
+          for (int l = 0; l < 3; ++l) s[3 * k + l].emplace_back(a_idx[k], b_idx[l], it.value());
       }
     for (int kl = 0; kl < 9; ++kl) {
       S_full[kl].resize(n, n);
@@ -443,21 +489,6 @@ std::shared_ptr<const FlexibleData> fe_body_data(const FeModel& fe, const Raylei
       I.Skl[3 * k + l] = Tt * S_full[3 * k + l] * T;
     }
   I.Gr = Eigen::MatrixXd::Zero(3, nq);
-  if (!rotations) {
-    // the nodal sums' own antisymmetric part must be the rigid rotations' (same M, same x)
-    double worst = 0.0, scale = 0.0;
-    for (int kl = 0; kl < 9; ++kl) {
-      const int k = kl / 3, l = kl % 3;
-      const Eigen::RowVectorXd own = 0.5 * (US_sym[kl] - US_sym[3 * l + k]);
-      worst = std::max(worst, (own - B[kl]).cwiseAbs().maxCoeff());
-      scale = std::max(scale, US_sym[kl].cwiseAbs().maxCoeff());
-    }
-    if (worst > 1e-9 * scale)
-      throw ParameterError(owner +
-                           ": mass.mtx and nodes.txt disagree (the first moments of the "
-                           "rotations differ by " +
-                           exact_text(worst) + ")");
-  }
   for (const double a : {damping.alpha1, damping.alpha2})
     if (!(a >= 0.0) || !std::isfinite(a))
       throw ParameterError(owner + ".damping: alpha1 and alpha2 must be finite and >= 0 (" +
@@ -468,11 +499,30 @@ std::shared_ptr<const FlexibleData> fe_body_data(const FeModel& fe, const Raylei
   data->theta_b = {ni + 3, ni + 4, ni + 5};
   data->exact_torque_port = true;
   {
-    Eigen::SimplicialLDLT<SparseMatrixd> ldlt(I.K);
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0))
+    // frame_b's six dofs must each move some node: one solid node, or nodes on a line, carry
+    // no rotation about it
+    const Eigen::MatrixXd Tb = Eigen::MatrixXd(T).rightCols(6);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> g(Tb.transpose() * Tb);
+    if (!(g.eigenvalues()(0) > 1e-12 * g.eigenvalues()(5)))
+      throw ParameterError(owner + ": frame_b's " + std::to_string(on_b.size()) +
+                           " nodes do not fix all six of its dofs (a single node of solid " +
+                           "elements, or nodes on one line, carry no rotation about it)");
+    auto positive_definite = [](const SparseMatrixd& a) {
+      Eigen::SimplicialLDLT<SparseMatrixd> ldlt(a);
+      if (ldlt.info() != Eigen::Success) return false;
+      const Eigen::VectorXd d = ldlt.vectorD();
+      return d.minCoeff() > 1e-13 * d.cwiseAbs().maxCoeff();
+    };
+    if (!positive_definite(I.K))
       throw ParameterError(owner + ": the stiffness with frame_a's " + std::to_string(on_a.size()) +
                            " nodes clamped is not positive definite: does frame_a hold the body "
-                           "(a face of a solid, not a single node)?");
+                           "(a face of a solid, not a single node), and has the mesh no "
+                           "zero-energy modes?");
+    if (!positive_definite(I.mff))
+      throw ParameterError(owner +
+                           ": the mass matrix with frame_a clamped is singular (reduced "
+                           "integration of the mass, such as CalculiX's C3D20R, does that: use "
+                           "C3D20)");
   }
   data->prepare(owner);
   return data;
@@ -482,10 +532,11 @@ std::string describe_fe_data(const FeModel& fe, const FlexibleData& data) {
   bool rotations = false;
   for (const FeModel::Dof& d : fe.dofs) rotations = rotations || d.direction > 3;
   std::ostringstream s;
-  s << std::setprecision(6) << fe.nodes.size() << " nodes, " << fe.dofs.size() << " dofs ("
+  s << std::setprecision(12) << fe.nodes.size() << " nodes, " << fe.dofs.size() << " dofs ("
     << (rotations ? "with rotations: second-order inertia terms lumped"
                   : "translations only: every invariant exact")
-    << "), frame_a " << fe.frame_a.size() << " nodes clamped, frame_b " << fe.frame_b.size()
+    << "), frame_a " << std::set<int>(fe.frame_a.begin(), fe.frame_a.end()).size()
+    << " nodes clamped, frame_b " << std::set<int>(fe.frame_b.begin(), fe.frame_b.end()).size()
     << " nodes rigid at (" << data.p0_b(0) << ", " << data.p0_b(1) << ", " << data.p0_b(2)
     << ") m; mass = " << data.inv.m << " kg, centre of mass at (" << data.inv.U(0) / data.inv.m
     << ", " << data.inv.U(1) / data.inv.m << ", " << data.inv.U(2) / data.inv.m << ") m";

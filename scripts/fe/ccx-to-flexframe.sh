@@ -33,14 +33,20 @@ for pair in "sti stiffness" "mas mass"; do
     }' "$job.$1" > "$dir/$2.mtx"
 done
 cp "$job.dof" "$dir/dofs.txt"
-# *NODE data lines up to the next keyword; the two node sets likewise (keywords are case-blind)
-awk '/^\*/ { s = toupper($0); gsub(/ /, "", s); node = (s ~ /^\*NODE($|,)/); next }
-  node && NF { print }' "$job.inp" > "$dir/nodes.txt"
-for set in A B; do
-  awk -v want="FRAME_$set" '
-    /^\*/ { s = toupper($0); gsub(/ /, "", s); on = (s ~ ("^\\*NSET,NSET=" want "($|,)")); next }
-    on && NF { print }' "$job.inp" > "$dir/frame_$(echo $set | tr AB ab).txt"
-  [ -s "$dir/frame_$(echo $set | tr AB ab).txt" ] || { echo "$0: $job.inp has no *NSET, NSET=FRAME_$set list" >&2; exit 1; }
+# *NODE data lines up to the next keyword; the two node sets likewise. Keywords are case-blind
+# and may hold blanks; `**` lines are comments, not keywords; GENERATE ranges are refused (give
+# the sets as lists).
+awk '/^\*\*/ { next }
+  /^\*/ { s = toupper($0); gsub(/[ \t\r]/, "", s); node = (s ~ /^\*NODE($|,)/); next }
+  node && NF { sub(/\r$/, ""); print }' "$job.inp" > "$dir/nodes.txt"
+for set in a b; do
+  want="FRAME_$(echo $set | tr ab AB)"
+  awk -v want="$want" '/^\*\*/ { next }
+    /^\*/ { s = toupper($0); gsub(/[ \t\r]/, "", s); on = (s ~ ("^\\*NSET,NSET=" want "($|,)"));
+            if (on && s ~ /,GENERATE($|,)/) { print "*NSET, NSET=" want ", GENERATE: give the set as a list" > "/dev/stderr"; exit 1 }
+            next }
+    on && NF { sub(/\r$/, ""); print }' "$job.inp" > "$dir/frame_$set.txt"
+  [ -s "$dir/frame_$set.txt" ] || { echo "$0: $job.inp has no *NSET, NSET=$want list" >&2; exit 1; }
 done
 [ -s "$dir/nodes.txt" ] || { echo "$0: $job.inp has no *NODE lines" >&2; exit 1; }
 echo "wrote $dir: $n dofs, $(grep -c . "$dir/nodes.txt") nodes"

@@ -60,7 +60,7 @@ TEST(FeCli, CalculixCantileverAgreesWithBeamTheory) {
   // exact (consistent mass of undistorted quadratic bricks integrates x² exactly): mass, and
   // the box's inertia about frame_a's origin, the centre of its clamped face
   EXPECT_THAT(o.out, HasSubstr("translations only: every invariant exact"));
-  EXPECT_NEAR(value_of(o.out, "mass"), m, 1e-9 * m);
+  EXPECT_NEAR(value_of(o.out, "mass"), m, 1e-9 * m);  // printed to 12 digits
   const std::regex inertia(
       R"(inertia about frame_a's origin \[kg m2\]: ([-+0-9.eE]+) ([-+0-9.eE]+))");
   std::smatch j;
@@ -78,6 +78,10 @@ TEST(FeCli, CalculixCantileverAgreesWithBeamTheory) {
   // 1 % at L/h = 10 (measured -1.05 %; -0.88 % on 30 × 3 × 3): within 1.5 %
   const double deflection = P * L * L * L / (3.0 * E * I) + P * L / (5.0 / 6.0 * G * A);
   EXPECT_NEAR(-value_of(o.out, "u_b[3]"), deflection, 0.015 * deflection);
+  // the tip face's rotation, which pins the sign of the rigid interface's θ_b × r: a force in
+  // −z turns it about +y by P·L²/(2EI) (measured −0.7 %; the same 1.5 %)
+  const double slope = P * L * L / (2.0 * E * I);
+  EXPECT_NEAR(value_of(o.out, "theta_b[2]"), slope, 0.015 * slope);
 }
 
 }  // namespace

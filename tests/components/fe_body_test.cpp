@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -212,10 +213,116 @@ TEST(FeBody, BadFilesAreNamedWithTheLineAndTheValue) {
   write_text(dir + "/mass.mtx",
              "%%MatrixMarket matrix coordinate real general\n18 18 1\n1 2 1.0\n");
   EXPECT_THAT(error_of(dir), HasSubstr("mass.mtx: not symmetric"));
+  // what MarketIO's sscanf would take silently
+  write_text(dir + "/mass.mtx", "%%MatrixMarket matrix coordinate real symmetric\n18 18 1\n1 1\n");
+  EXPECT_THAT(error_of(dir), HasSubstr("line 3: expected 'row column value', got '1 1'"));
+  write_text(dir + "/mass.mtx",
+             "%%MatrixMarket matrix coordinate real symmetric\n18 18 1\n1 1 1.5D+03\n");
+  EXPECT_THAT(error_of(dir), HasSubstr("line 3: value '1.5D+03'"));
+  write_text(dir + "/mass.mtx",
+             "%%MatrixMarket matrix coordinate real symmetric\n18 18 2\n1 1 1\n\n2 2 1\n");
+  EXPECT_THAT(error_of(dir), HasSubstr("line 4: a blank line among the entries"));
   write_text(dir + "/mass.mtx", "%%MatrixMarket matrix array real general\n18 18\n");
   EXPECT_THAT(error_of(dir), HasSubstr("line 1 must be '%%MatrixMarket matrix coordinate real"));
   std::filesystem::remove(dir + "/mass.mtx");
   EXPECT_THAT(error_of(dir), HasSubstr("mass.mtx: cannot read the file"));
+}
+
+/// Two 8-node bricks of side h along x, nodes (i·h, j·h, k·h), i = 0..2, j, k = 0..1: the
+/// consistent trilinear mass (ρ·m1 ⊗ m1 ⊗ m1 per brick, m1 = h/6·[2 1; 1 2]) and, as stiffness,
+/// bars between every two nodes of a brick (free of rigid motion, stable once a face is held).
+/// frame_a: the face x = 0; frame_b: the face x = 2h.
+FeModel two_bricks(double h, double rho) {
+  FeModel fe;
+  auto id = [](int i, int j, int k) { return 1 + i + 3 * (j + 2 * k); };
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 3; ++i) {
+        fe.nodes[id(i, j, k)] = Vec3d(i * h, j * h, k * h);
+        if (i == 0) fe.frame_a.push_back(id(i, j, k));
+        if (i == 2) fe.frame_b.push_back(id(i, j, k));
+      }
+  std::map<int, int> first;
+  for (const auto& [node, x] : fe.nodes) {
+    first[node] = static_cast<int>(fe.dofs.size());
+    for (int d = 1; d <= 3; ++d) fe.dofs.push_back({node, d});
+  }
+  const int n = static_cast<int>(fe.dofs.size());
+  std::vector<Eigen::Triplet<double>> m, k;
+  const double m1[2][2] = {{h / 3, h / 6}, {h / 6, h / 3}};
+  for (int e = 0; e < 2; ++e) {
+    std::vector<std::array<int, 3>> corners;
+    for (int kk = 0; kk < 2; ++kk)
+      for (int jj = 0; jj < 2; ++jj)
+        for (int ii = 0; ii < 2; ++ii) corners.push_back({ii, jj, kk});
+    for (const auto& a : corners)
+      for (const auto& b : corners) {
+        const int na = id(e + a[0], a[1], a[2]), nb = id(e + b[0], b[1], b[2]);
+        const double mab = rho * m1[a[0]][b[0]] * m1[a[1]][b[1]] * m1[a[2]][b[2]];
+        for (int d = 0; d < 3; ++d) m.emplace_back(first[na] + d, first[nb] + d, mab);
+        if (na >= nb) continue;
+        const Vec3d dx = fe.nodes[nb] - fe.nodes[na];
+        const Eigen::Matrix3d kb = 1e9 / dx.norm() * dx.normalized() * dx.normalized().transpose();
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) {
+            k.emplace_back(first[na] + r, first[na] + c, kb(r, c));
+            k.emplace_back(first[nb] + r, first[nb] + c, kb(r, c));
+            k.emplace_back(first[na] + r, first[nb] + c, -kb(r, c));
+            k.emplace_back(first[nb] + r, first[na] + c, -kb(r, c));
+          }
+      }
+  }
+  fe.M.resize(n, n);
+  fe.K.resize(n, n);
+  fe.M.setFromTriplets(m.begin(), m.end());
+  fe.K.setFromTriplets(k.begin(), k.end());
+  return fe;
+}
+
+TEST(FeBody, ASolidsInvariantsCarryALinearFieldExactly) {
+  // Trilinear bricks reproduce a linear field p = G·x0 exactly, so the second moment of the
+  // deformed body from the invariants, P(q) = Ū_kl + ŪS·q + (ŪS·q)ᵀ + qᵀ·S̄_kl·q (the P of
+  // FlexibleBody::integrals), must be G·Ū·Gᵀ for every admissible one: a stretch u = s·x·e_x
+  // and a shear u = s·x·e_y (zero on frame_a's face, a rigid translation of frame_b's). And m,
+  // Ū, the inertia are the box's: m = ρ·2h³, Ū = m·(h, h/2, h/2).
+  const double h = 0.1, rho = 7850.0;
+  const FeModel fe = two_bricks(h, rho);
+  const auto data = fe_body_data(fe, {}, "bricks");
+  const FlexibleInvariants& I = data->inv;
+  const double m = rho * 2 * h * h * h;
+  EXPECT_NEAR(I.m, m, 1e-12 * m);
+  EXPECT_LT((I.U - m * Vec3d(h, h / 2, h / 2)).norm(), 1e-12 * m * h);
+  // the box's second moments about the corner: ∫x² = m·(2h)²/3, ∫y² = ∫z² = m·h²/3, ∫xy = m·h·h/2
+  Mat3d U;
+  U << m * 4 * h * h / 3, m * h * h / 2, m * h * h / 2, m * h * h / 2, m * h * h / 3, m * h * h / 4,
+      m * h * h / 2, m * h * h / 4, m * h * h / 3;
+  EXPECT_LT((I.Ukl - U).norm(), 1e-12 * U.norm());
+  const int ni = data->u_b[0];  // the middle face's 4 nodes, then frame_b's six
+  ASSERT_EQ(ni, 12);
+  for (int direction : {0, 1}) {
+    const double s = 0.05;
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(I.n);
+    // interior nodes in file order (ids 2, 5, 8, 11: x = h), 3 dofs each
+    for (int a = 0; a < 4; ++a) q(3 * a + direction) = s * h;
+    q(data->u_b[direction]) = s * 2 * h;
+    Mat3d P;
+    for (int k = 0; k < 3; ++k)
+      for (int l = 0; l < 3; ++l)
+        P(k, l) = I.Ukl(k, l) + I.US[3 * k + l].dot(q) + I.US[3 * l + k].dot(q) +
+                  q.dot(I.Skl[3 * k + l] * q);
+    Mat3d G = Mat3d::Identity();
+    G(direction, 0) += s;
+    EXPECT_LT((P - G * U * G.transpose()).norm(), 1e-12 * U.norm()) << "direction " << direction;
+  }
+  // a single node at frame_b carries no rotation, and a missing translation is named
+  FeModel one = fe;
+  one.frame_b = {3};
+  EXPECT_THROW(fe_body_data(one, {}, "bricks"), ParameterError);
+  try {
+    fe_body_data(one, {}, "bricks");
+  } catch (const ParameterError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("frame_b's 1 nodes do not fix all six of its dofs"));
+  }
 }
 
 }  // namespace
