@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "tests/app/cli_support.hpp"
 
@@ -16,12 +18,24 @@ namespace {
 
 using ::testing::HasSubstr;
 
-/// The number after "<name> = " in `text` (NaN when absent).
+/// The number after "<name> = " in `text` (NaN when absent). (No std::regex: GCC 12 warns
+/// inside it at -O1 with the sanitizers, and the build treats warnings as errors.)
 double value_of(const std::string& text, const std::string& name) {
-  const std::regex re(std::regex_replace(name, std::regex(R"([\[\]])"), R"(\$&)") +
-                      R"( = ([-+0-9.eE]+))");
-  std::smatch m;
-  return std::regex_search(text, m, re) ? std::stod(m[1]) : NAN;
+  const std::string key = name + " = ";
+  const auto at = text.find(key);
+  if (at == std::string::npos) return NAN;
+  return std::strtod(text.c_str() + at + key.size(), nullptr);
+}
+
+/// The numbers after `key` in `text`, up to `count` of them, separated by blanks.
+std::vector<double> numbers_after(const std::string& text, const std::string& key, int count) {
+  std::vector<double> out;
+  const auto at = text.find(key);
+  if (at == std::string::npos) return out;
+  std::istringstream in(text.substr(at + key.size()));
+  double v = 0.0;
+  while (static_cast<int>(out.size()) < count && in >> v) out.push_back(v);
+  return out;
 }
 
 TEST(FeCli, ExportedBeamReadsBackAsTheBeam) {
@@ -61,12 +75,10 @@ TEST(FeCli, CalculixCantileverAgreesWithBeamTheory) {
   // the box's inertia about frame_a's origin, the centre of its clamped face
   EXPECT_THAT(o.out, HasSubstr("translations only: every invariant exact"));
   EXPECT_NEAR(value_of(o.out, "mass"), m, 1e-9 * m);  // printed to 12 digits
-  const std::regex inertia(
-      R"(inertia about frame_a's origin \[kg m2\]: ([-+0-9.eE]+) ([-+0-9.eE]+))");
-  std::smatch j;
-  ASSERT_TRUE(std::regex_search(o.out, j, inertia)) << o.out;
-  EXPECT_NEAR(std::stod(j[1]), m * (a * a + a * a) / 12.0, 1e-7 * m * a * a);
-  EXPECT_NEAR(std::stod(j[2]), m * (L * L / 3.0 + a * a / 12.0), 1e-7 * m * L * L);
+  const std::vector<double> j = numbers_after(o.out, "inertia about frame_a's origin [kg m2]: ", 2);
+  ASSERT_EQ(j.size(), 2u) << o.out;
+  EXPECT_NEAR(j[0], m * (a * a + a * a) / 12.0, 1e-7 * m * a * a);
+  EXPECT_NEAR(j[1], m * (L * L / 3.0 + a * a / 12.0), 1e-7 * m * L * L);
   // first bending frequency against Euler–Bernoulli, (β1·L)² = 1.8751²: L/h = 10, so shear and
   // rotary inertia lower it by 0.8 % (Timoshenko, κ = 5/6) and the mesh and the fully clamped
   // face raise it by about as much (measured 417.40 Hz against 417.76 Hz): within 1 %
