@@ -204,24 +204,19 @@ TEST(FeBody, BadFilesAreNamedWithTheLineAndTheValue) {
   write_text(dir + "/nodes.txt", "1, 0, 0\n");
   EXPECT_THAT(error_of(dir), HasSubstr("nodes.txt line 1: expected 'id, x, y, z'"));
   write_fe_model(good, dir);
-  write_text(dir + "/mass.mtx",
-             "%%MatrixMarket matrix coordinate real symmetric\n18 18 2\n1 1 1.0\n");
-  EXPECT_THAT(error_of(dir), HasSubstr("the size line announces 2 entries, the file has 1"));
-  write_text(dir + "/mass.mtx",
-             "%%MatrixMarket matrix coordinate real symmetric\n18 18 1\n1 2 1.0\n");
-  EXPECT_THAT(error_of(dir), HasSubstr("entry (1, 2) lies above the diagonal"));
-  write_text(dir + "/mass.mtx",
-             "%%MatrixMarket matrix coordinate real general\n18 18 1\n1 2 1.0\n");
-  EXPECT_THAT(error_of(dir), HasSubstr("mass.mtx: not symmetric"));
-  // what MarketIO's sscanf would take silently
-  write_text(dir + "/mass.mtx", "%%MatrixMarket matrix coordinate real symmetric\n18 18 1\n1 1\n");
-  EXPECT_THAT(error_of(dir), HasSubstr("line 3: expected 'row column value', got '1 1'"));
-  write_text(dir + "/mass.mtx",
-             "%%MatrixMarket matrix coordinate real symmetric\n18 18 1\n1 1 1.5D+03\n");
-  EXPECT_THAT(error_of(dir), HasSubstr("line 3: value '1.5D+03'"));
-  write_text(dir + "/mass.mtx",
-             "%%MatrixMarket matrix coordinate real symmetric\n18 18 2\n1 1 1\n\n2 2 1\n");
-  EXPECT_THAT(error_of(dir), HasSubstr("line 4: a blank line among the entries"));
+  const std::string banner = "%%MatrixMarket matrix coordinate real ";
+  const std::pair<const char*, const char*> bad_matrices[] = {
+      {"symmetric\n18 18 2\n1 1 1.0\n", "the size line announces 2 entries, the file has 1"},
+      {"symmetric\n18 18 1\n1 2 1.0\n", "entry (1, 2) lies above the diagonal"},
+      {"general\n18 18 1\n1 2 1.0\n", "mass.mtx: not symmetric"},
+      // what MarketIO's sscanf would take silently
+      {"symmetric\n18 18 1\n1 1\n", "line 3: expected 'row column value', got '1 1'"},
+      {"symmetric\n18 18 1\n1 1 1.5D+03\n", "line 3: value '1.5D+03'"},
+      {"symmetric\n18 18 2\n1 1 1\n\n2 2 1\n", "line 4: a blank line among the entries"}};
+  for (const auto& [text, message] : bad_matrices) {
+    write_text(dir + "/mass.mtx", banner + text);
+    EXPECT_THAT(error_of(dir), HasSubstr(message)) << text;
+  }
   write_text(dir + "/mass.mtx", "%%MatrixMarket matrix array real general\n18 18\n");
   EXPECT_THAT(error_of(dir), HasSubstr("line 1 must be '%%MatrixMarket matrix coordinate real"));
   std::filesystem::remove(dir + "/mass.mtx");
