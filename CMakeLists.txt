@@ -85,6 +85,7 @@ add_library(flexframe_models
   models/spin_up.cpp
   models/thesis.cpp
   models/loops.cpp
+  models/stiff_beam_load.cpp
   models/thesis_report.cpp
   models/modal_reference.cpp
   models/bare_ode.cpp)

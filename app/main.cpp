@@ -280,10 +280,15 @@ int solve_static(const StaticArgs& a) {
             << r.pseudo_steps << " pseudo-time steps (" << r.newton_iterations
             << " Newton iterations), max residual " << r.residual_norm << "\n";
   ValidityWarnings(b.dae).check(r.y.data());
+  bool any_state = false;
   for (int i = 0; i < b.dae.size(); ++i)
-    if (b.dae.differential()[i])
+    if (b.dae.differential()[i]) {
+      any_state = true;
       std::cout << "  " << b.dae.variable_names()[i] << " = " << std::setprecision(12)
                 << r.y[b.dae.full_index(i)] << "\n";
+    }
+  if (!any_state && !csv)
+    std::cout << "  (no states to show: --out FILE.csv [--vars ...] writes the unknowns)\n";
   if (csv) {
     csv->row(time, r.y.data());
     csv->commit();
@@ -319,6 +324,10 @@ int linear_modes(const ModesArgs& a) {
   std::cout << b.spec->name << ": " << modes.size()
             << " finite eigenvalues of the DAE linearised about its static equilibrium (t = 0), "
             << b.dae.size() << " unknowns\n";
+  if (modes.empty()) {
+    std::cout << "  (none: the model has no states, nothing in it can oscillate)\n";
+    return kDone;
+  }
   std::cout << "  mode  frequency [Hz]  damping ratio  eigenvalue [1/s]\n";
   for (std::size_t k = 0; k < modes.size() && k < static_cast<std::size_t>(count); ++k)
     std::cout << "  " << std::setw(4) << k + 1 << "  " << std::setw(14) << std::setprecision(8)

@@ -79,6 +79,13 @@ void FlexibleData::prepare(const std::string& owner) {
   tidy(inv.K);
   tidy(C);
   for (auto& k : KG) tidy(k);
+  if (massless) {  // the massless form reads K and C alone
+    bool none = inv.m == 0.0 && inv.U.isZero(0.0) && inv.Ukl.isZero(0.0) && inv.Jr.isZero(0.0) &&
+                inv.Sbar.isZero(0.0) && inv.Gr.isZero(0.0) && inv.mff.nonZeros() == 0 &&
+                !stiffening;
+    for (int k = 0; k < 9; ++k) none = none && inv.US[k].isZero(0.0) && inv.Skl[k].nonZeros() == 0;
+    if (!none) fail("massless data must have no inertia invariant and no geometric stiffness");
+  }
 }
 
 FlexibleBody::FlexibleBody(const std::string& name, const Params& p) : ComponentBase(name), p_(p) {
@@ -100,6 +107,9 @@ void FlexibleBody::declare(Declaration& d) {
   };
   const Eigen::VectorXd q0 = start(p_.q_start, "q_start"), qd0 = start(p_.qd_start, "qd_start");
   g_ = d.gravity();
+  massless_ = Massless{};
+  if (d.wants_flow_rates(frame_a) || d.wants_flow_rates(frame_b))
+    return declare_massless(d, q0, qd0);
   if (d.root()) root_ = declare_root(d, *this, p_.start);
   const FlexibleData& D = *p_.data;
   segments_.assign(n_seg, Segment{});
@@ -148,12 +158,77 @@ void FlexibleBody::declare(Declaration& d) {
   for (int k = 0; k < 3; ++k) dense_eqs_.push_back(energy_.offset + k);
 }
 
+void FlexibleBody::declare_massless(Declaration& d, const Eigen::VectorXd& q0,
+                                    const Eigen::VectorXd& qd0) {
+  // the assembler asks only a massless body that is not a root, at one of its ends
+  const FlexibleData& D = *p_.data;
+  const int n = D.inv.n;
+  const bool damped = D.C.nonZeros() > 0;
+  massless_.on = true;
+  segments_.assign(1, Segment{});
+  joints_.clear();
+  Segment& s = segments_[0];
+  // undamped, q follows the load at every instant (algebraic); damped, C·q̇ = Q_b − K·q
+  for (int i = 0; i < n; ++i) {
+    const Var v = d.variable("q[" + std::to_string(i + 1) + "]", "m|rad", q0(i), damped);
+    if (i == 0) s.q = v;
+  }
+  for (int i = 0; i < n; ++i) {
+    const Var v = d.variable("qd[" + std::to_string(i + 1) + "]", "m/s|rad/s", qd0(i));
+    if (i == 0) s.qd = v;
+  }
+  for (int i = 0; i < n; ++i) {
+    const Var v = d.variable("qdd[" + std::to_string(i + 1) + "]", "m/s2|rad/s2", 0.0);
+    if (i == 0) massless_.qdd = v;
+  }
+  Vec3d u0, th0;
+  for (int k = 0; k < 3; ++k) u0(k) = q0(D.u_b[k]), th0(k) = q0(D.theta_b[k]);
+  s.u_out = d.variables<3>("u_b", "m", u0);
+  s.theta_out = d.variables<3>("theta_b", "rad", th0);
+  massless_.rates_a = d.flow_rates(frame_a);
+  massless_.rates_b = d.flow_rates(frame_b);
+  s.kin_b = declare_frame_equations(d, "kin");
+  s.f = d.equations("balance.f", 3, EqKind::kFlow);
+  s.t = d.equations("balance.t", 3, EqKind::kFlow);
+  massless_.der_f = d.equations("der(balance.f)", 3, EqKind::kFlow);
+  massless_.der_t = d.equations("der(balance.t)", 3, EqKind::kFlow);
+  massless_.der2_f = d.equations("der(der(balance.f))", 3, EqKind::kFlow);
+  massless_.der2_t = d.equations("der(der(balance.t))", 3, EqKind::kFlow);
+  if (damped) massless_.der_q = d.equations("der_q", n, EqKind::kInternal);
+  s.elastic = d.equations("elastic", n, EqKind::kInternal);
+  massless_.der_elastic = d.equations("der(elastic)", n, EqKind::kInternal);
+  if (!damped) massless_.der2_elastic = d.equations("der(der(elastic))", n, EqKind::kInternal);
+  s.out_u = d.equations("out_u_b", 3, EqKind::kInternal);
+  s.out_theta = d.equations("out_theta_b", 3, EqKind::kInternal);
+  energy_vars_.local = d.variable("E_kin", "J", 0.0).local;
+  d.variable("E_el", "J", 0.0);
+  d.variable("E_pot", "J", 0.0);
+  energy_ = d.equations("energy", 3, EqKind::kInternal);
+  dense_eqs_.clear();
+}
+
+void FlexibleBody::describe(std::vector<std::string>& lines) const {
+  if (!massless_.on) return;
+  const bool damped = massless_.der_q.count > 0;
+  const bool at_a = flow_rate_local(frame_a) >= 0, at_b = flow_rate_local(frame_b) >= 0;
+  const std::string ends = at_a && at_b ? "frame_a and frame_b" : at_b ? "frame_b" : "frame_a";
+  lines.push_back(
+      name() + ": massless form (nothing with mass beyond " +
+      (at_a && at_b ? std::string("one end") : ends) +
+      "): the balance differentiated twice, the elastic equations " + (damped ? "once" : "twice") +
+      " (der(elastic)" + (damped ? "" : ", der(der(elastic))") +
+      "), in the rates of the cut flows, summed at " + ends + " (der(" + name() +
+      (at_b ? ".frame_b" : ".frame_a") + ".f[1]) …); " +
+      (damped ? "q a state of C*qd = Q_b - K*q, qd and qdd algebraic" : "q, qd, qdd algebraic"));
+}
+
 ScratchSize FlexibleBody::scratch_size() const {
   const auto n = static_cast<std::size_t>(p_.data->inv.n);
   return {kScratchPerDof * n, kScratchDoublesPerDof * n};
 }
 
 void FlexibleBody::dense_jacobian(const Eval<double>& x, double* dy, double* dyp) const {
+  if (massless_.on) return;  // no dense rows
   const FlexibleData& D = *p_.data;
   const FlexibleInvariants& I = D.inv;
   const int n = I.n, n_loc = n_local(), n_seg = p_.segments;

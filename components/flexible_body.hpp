@@ -57,6 +57,7 @@
 #include "components/beam/invariants.hpp"
 #include "components/frame_equations.hpp"
 #include "components/rigid_body.hpp"
+#include "core/taylor.hpp"
 
 namespace flexframe {
 
@@ -125,6 +126,9 @@ struct FlexibleData {
   /// thesis's (42), Q_θ = T_relᵀ·t_b, exact to first order in θ, which gives the linear static
   /// solution for a torque fixed in frame_a (what the thesis's Dymola and Abaqus tables show).
   bool exact_torque_port = true;
+  /// The body has no inertia at all (m = 0, every mass invariant zero: a StiffBeam). At a node
+  /// of loads only it then takes the massless form (FlexibleBody::massless_equations).
+  bool massless = false;
   /// Geometric stiffness per unit load parameter (N × N each; all empty = none): the elastic
   /// equations gain K_G·q with K_G = N_b·KG[0] + α_x·KG[1] + (ω_y² + ω_z²)·KG[2], where N_b is
   /// the x component of frame_b's force on the body, α = T_a·(a_0 − g) and ω frame_a's angular
@@ -177,6 +181,11 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   FlexibleBody(const std::string& name, const Params& p);
   const char* type() const override { return "FlexibleBody"; }
   CutPreference cut_preference() const override { return CutPreference::kBody; }
+  /// A body without inertia (FlexibleData::massless, one segment): where its frame's node holds
+  /// only loads, it takes the massless form (massless_equations).
+  bool massless() const override { return p_.data && p_.data->massless && p_.segments == 1; }
+  /// In the massless form, which equations were differentiated and what they give.
+  void describe(std::vector<std::string>& lines) const override;
   bool has_root_start() const override { return !p_.start.is_default(); }
   /// One segment's data.
   const FlexibleData& data() const { return *p_.data; }
@@ -204,6 +213,8 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
 
  protected:
   void declare(Declaration& d) override;
+  /// declare() for the massless form.
+  void declare_massless(Declaration& d, const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0);
   Params p_;
 
  private:
@@ -237,6 +248,25 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   /// u_b and theta_b of the whole body, from its frames (segments > 1).
   template <class S>
   void body_outputs(const Eval<S>& x, Residual<S>& r) const;
+  /// Frame_b's 24 kinematic equations from frame_a and the tip's q, q̇, q̈; the finite relative
+  /// rotation T_rel and the Cardan map H (ω_b = T_rel·ω + H·θ̇) for the elastic equations.
+  template <class S>
+  void tip_kinematics(Residual<S>& r, const FrameEqs& kin, const FrameValues<S>& a,
+                      const FrameValues<S>& b, const S* q, const S* qd, const S* qdd,
+                      Mat3<S>& T_rel, Mat3<S>& H) const;
+  /// The massless body at a node of loads only (massless()): no inertia, so the balance and
+  /// K·q + C·q̇ = Q_b hold at every instant, and their time derivatives, in the rates of the
+  /// cut flows, give q̇ and q̈ (q̇ alone is given by C·q̇ = Q_b − K·q when C ≠ 0).
+  template <class S>
+  void massless_equations(const Eval<S>& x, Residual<S>& r) const;
+  /// The variables and equations of the massless form (massless_equations), when on.
+  struct Massless {
+    bool on = false;
+    Vars<1> qdd;                     // first of N: q̈ (q̇ is qd, algebraic unless damped)
+    int rates_a = -1, rates_b = -1;  // first of each frame's 12 flow rates
+    Eqs der_f, der_t, der2_f, der2_t, der_elastic, der2_elastic, der_q;
+  };
+  Massless massless_;
   Vec3d g_ = Vec3d::Zero();
   std::vector<Segment> segments_;
   std::vector<int> joints_;    // first local variable of joint j + 1 (after segment j + 1)
@@ -250,6 +280,7 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
 
 template <class S>
 void FlexibleBody::equations(const Eval<S>& x, Residual<S>& r) const {
+  if (massless_.on) return massless_equations(x, r);
   if (is_root()) root_equations(x, r, root_, frame_a);
   // segment j + 1 runs from joint j to joint j + 1; joint 0 is frame_a, joint n is frame_b
   const int last = p_.segments - 1;
@@ -318,42 +349,10 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
   const Vec3<S> alpha = T_a * (a.a_0 - g_);  // α = T_a·(a_0 − g)
 
   // ---- frame_b: position, finite relative rotation, and their rates
-  Vec3<S> u_t, ud_t, udd_t, th, thd, thdd;
-  for (int k = 0; k < 3; ++k) {
-    u_t(k) = q[D.u_b[k]];
-    ud_t(k) = qd[D.u_b[k]];
-    udd_t(k) = qdd[D.u_b[k]];
-    th(k) = q[D.theta_b[k]];
-    thd(k) = qd[D.theta_b[k]];
-    thdd(k) = qdd[D.theta_b[k]];
-  }
-  const Vec3<S> p_b = D.p0_b.cast<S>() + u_t;
-  // rotate by θ1 about x, then θ2 about the new y, then θ3 about the new z (three revolutes)
-  Mat3<S> T_rel = Mat3<S>::Identity(), P_z = Mat3<S>::Identity();
-  Vec3<S> w_b = om, z_b = zz;
-  for (int k = 0; k < 3; ++k) {
-    const Vec3d e = Vec3d::Unit(k);
-    const Mat3<S> P = planar_rotation<S>(e, th(k));
-    const Vec3<S> w_in = P * w_b;
-    z_b = P * z_b + e.cast<S>() * thdd(k) + w_in.cross(e.cast<S>()) * thd(k);
-    w_b = w_in + e.cast<S>() * thd(k);
-    T_rel = P * T_rel;
-    P_z = P;
-  }
-  // ω_b = T_rel·ω + H·θ̇ in frame_b, with the Cardan columns H = [P_z·P_y·e_x, P_z·e_y, e_z]
-  Mat3<S> H;
-  H.col(0) = T_rel.col(0);  // P_z·P_y·P_x·e_x = P_z·P_y·e_x
-  H.col(1) = P_z.col(1);
-  H.col(2) = Vec3d::UnitZ().cast<S>();
-  const Mat3<S> Rt_a = T_a.transpose();
-  r.set(s.kin_b.r_0, Vec3<S>(b.r_0 - a.r_0 - Rt_a * p_b));
-  r.set(s.kin_b.T, Mat3<S>(b.T - T_rel * T_a));
-  r.set(s.kin_b.v_0, Vec3<S>(b.v_0 - a.v_0 - Rt_a * (om.cross(p_b) + ud_t)));
-  r.set(s.kin_b.w, Vec3<S>(b.w - w_b));
-  r.set(s.kin_b.a_0,
-        Vec3<S>(b.a_0 - a.a_0 -
-                Rt_a * (zz.cross(p_b) + om.cross(om.cross(p_b)) + 2.0 * om.cross(ud_t) + udd_t)));
-  r.set(s.kin_b.z, Vec3<S>(b.z - z_b));
+  Vec3<S> u_t, th;
+  for (int k = 0; k < 3; ++k) u_t(k) = q[D.u_b[k]], th(k) = q[D.theta_b[k]];
+  Mat3<S> T_rel, H;
+  tip_kinematics(r, s.kin_b, a, b, q, qd, qdd, T_rel, H);
 
   // ---- balance of the whole body (rigid virtual motions) and its energy. In the AD passes of
   // the Jacobian (S = Dual) these are dense rows, which dense_jacobian() gives: their values
@@ -404,6 +403,140 @@ void FlexibleBody::segment_equations(const Eval<S>& x, Residual<S>& r, const Seg
   }
   r.set(s.out_u, Vec3<S>(x(s.u_out) - u_t));
   r.set(s.out_theta, Vec3<S>(x(s.theta_out) - th));
+}
+
+template <class S>
+void FlexibleBody::tip_kinematics(Residual<S>& r, const FrameEqs& kin, const FrameValues<S>& a,
+                                  const FrameValues<S>& b, const S* q, const S* qd, const S* qdd,
+                                  Mat3<S>& T_rel, Mat3<S>& H) const {
+  const FlexibleData& D = *p_.data;
+  const Mat3<S> T_a = a.T;
+  const Vec3<S> om = a.w, zz = a.z;
+  Vec3<S> u_t, ud_t, udd_t, th, thd, thdd;
+  for (int k = 0; k < 3; ++k) {
+    u_t(k) = q[D.u_b[k]];
+    ud_t(k) = qd[D.u_b[k]];
+    udd_t(k) = qdd[D.u_b[k]];
+    th(k) = q[D.theta_b[k]];
+    thd(k) = qd[D.theta_b[k]];
+    thdd(k) = qdd[D.theta_b[k]];
+  }
+  const Vec3<S> p_b = D.p0_b.cast<S>() + u_t;
+  // rotate by θ1 about x, then θ2 about the new y, then θ3 about the new z (three revolutes)
+  T_rel = Mat3<S>::Identity();
+  Mat3<S> P_z = Mat3<S>::Identity();
+  Vec3<S> w_b = om, z_b = zz;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3d e = Vec3d::Unit(k);
+    const Mat3<S> P = planar_rotation<S>(e, th(k));
+    const Vec3<S> w_in = P * w_b;
+    z_b = P * z_b + e.cast<S>() * thdd(k) + w_in.cross(e.cast<S>()) * thd(k);
+    w_b = w_in + e.cast<S>() * thd(k);
+    T_rel = P * T_rel;
+    P_z = P;
+  }
+  // ω_b = T_rel·ω + H·θ̇ in frame_b, with the Cardan columns H = [P_z·P_y·e_x, P_z·e_y, e_z]
+  H.col(0) = T_rel.col(0);  // P_z·P_y·P_x·e_x = P_z·P_y·e_x
+  H.col(1) = P_z.col(1);
+  H.col(2) = Vec3d::UnitZ().cast<S>();
+  const Mat3<S> Rt_a = T_a.transpose();
+  r.set(kin.r_0, Vec3<S>(b.r_0 - a.r_0 - Rt_a * p_b));
+  r.set(kin.T, Mat3<S>(b.T - T_rel * T_a));
+  r.set(kin.v_0, Vec3<S>(b.v_0 - a.v_0 - Rt_a * (om.cross(p_b) + ud_t)));
+  r.set(kin.w, Vec3<S>(b.w - w_b));
+  r.set(kin.a_0,
+        Vec3<S>(b.a_0 - a.a_0 -
+                Rt_a * (zz.cross(p_b) + om.cross(om.cross(p_b)) + 2.0 * om.cross(ud_t) + udd_t)));
+  r.set(kin.z, Vec3<S>(b.z - z_b));
+}
+
+template <class S>
+void FlexibleBody::massless_equations(const Eval<S>& x, Residual<S>& r) const {
+  using T2 = Taylor2<S>;
+  const FlexibleData& D = *p_.data;
+  const int n = D.inv.n;
+  const Segment& s = segments_[0];
+  const FrameValues<S> a = frame_values(x, frame_a.local()), b = frame_values(x, frame_b.local());
+  // scratch: q, q̇, q̈ (unknowns here), then K·q, K·q̇, K·q̈
+  const std::size_t size = 6 * static_cast<std::size_t>(n);
+  S* q = x.scratch(size);
+  std::fill(q, q + size, S(0.0));
+  S* qd = q + n;
+  S* qdd = qd + n;
+  S* kq = qdd + n;
+  for (int i = 0; i < n; ++i) {
+    q[i] = x(Var{s.q.local + i});
+    qd[i] = x(Var{s.qd.local + i});
+    qdd[i] = x(Var{massless_.qdd.local + i});
+  }
+  multiply_add(D.inv.K, q, kq);
+  multiply_add(D.inv.K, qd, kq + n);
+  multiply_add(D.inv.K, qdd, kq + 2 * n);
+  Mat3<S> T_rel0, H0;
+  tip_kinematics(r, s.kin_b, a, b, q, qd, qdd, T_rel0, H0);
+
+  // the flows and the tip coordinates as Taylor polynomials in time: their rates are unknowns
+  auto flow = [&](const FrameValues<S>& v, int rates, int k) {
+    Vec3<T2> out;
+    for (int i = 0; i < 3; ++i)
+      out(i) = T2::from_rates(k == 0 ? v.f(i) : v.t(i), x(Var{rates + 3 * k + i}),
+                              x(Var{rates + 6 + 3 * k + i}));
+    return out;
+  };
+  const Vec3<T2> f_a = flow(a, massless_.rates_a, 0), t_a = flow(a, massless_.rates_a, 1);
+  const Vec3<T2> f_b = flow(b, massless_.rates_b, 0), t_b = flow(b, massless_.rates_b, 1);
+  Vec3<T2> u_t, th;
+  for (int k = 0; k < 3; ++k) {
+    u_t(k) = T2::from_rates(q[D.u_b[k]], qd[D.u_b[k]], qdd[D.u_b[k]]);
+    th(k) = T2::from_rates(q[D.theta_b[k]], qd[D.theta_b[k]], qdd[D.theta_b[k]]);
+  }
+  Mat3<T2> T_rel = Mat3<T2>::Identity(), P_z = Mat3<T2>::Identity();
+  for (int k = 0; k < 3; ++k) {
+    P_z = planar_rotation<T2>(Vec3d::Unit(k), th(k));
+    T_rel = P_z * T_rel;
+  }
+  Mat3<T2> H;
+  H.col(0) = T_rel.col(0);
+  H.col(1) = P_z.col(1);
+  H.col(2) = Vec3d::UnitZ().cast<T2>();
+  const Vec3<T2> f_b_a = T_rel.transpose() * f_b;
+  const Vec3<T2> p_b = D.p0_b.cast<T2>() + u_t;
+  // no inertia: f_a + T_relᵀ·f_b = 0, t_a + T_relᵀ·t_b + p_b × T_relᵀ·f_b = 0
+  const Vec3<T2> f_res = f_a + f_b_a;
+  const Vec3<T2> t_res = t_a + T_rel.transpose() * t_b + p_b.cross(f_b_a);
+  const Vec3<T2> Q_theta =
+      D.exact_torque_port ? Vec3<T2>(H.transpose() * t_b) : Vec3<T2>(T_rel.transpose() * t_b);
+  const std::array<Eqs, 3> fe{s.f, massless_.der_f, massless_.der2_f};
+  const std::array<Eqs, 3> te{s.t, massless_.der_t, massless_.der2_t};
+  for (int order = 0; order <= 2; ++order)
+    for (int k = 0; k < 3; ++k) {
+      r(fe[order], k) = f_res(k).rate(order);
+      r(te[order], k) = t_res(k).rate(order);
+    }
+  // K·q + C·q̇ = Q_b and its rates; damped, q is a state and the second rate is not needed
+  const bool damped = massless_.der_q.count > 0;
+  S el(0.0);  // ½·qᵀ·K·q, before K·q becomes the residual
+  for (int i = 0; i < n; ++i) el += 0.5 * q[i] * kq[i];
+  std::array<S*, 3> res{kq, kq + n, kq + 2 * n};  // K·q^(k) − Q_b^(k) (+ C·q^(k+1))
+  for (int order = 0; order <= 2; ++order)
+    for (int k = 0; k < 3; ++k) {
+      res[order][D.u_b[k]] -= f_b_a(k).rate(order);
+      res[order][D.theta_b[k]] -= Q_theta(k).rate(order);
+    }
+  if (damped) {
+    multiply_add(D.C, qd, res[0]);
+    multiply_add(D.C, qdd, res[1]);
+  }
+  const std::array<Eqs, 3> ee{s.elastic, massless_.der_elastic, massless_.der2_elastic};
+  for (int order = 0; order <= (damped ? 1 : 2); ++order)
+    for (int i = 0; i < n; ++i) r(ee[order], i) = res[order][i];
+  if (damped)
+    for (int i = 0; i < n; ++i) r(massless_.der_q, i) = x.der(Var{s.q.local + i}) - qd[i];
+  Vec3<S> u0, th0;
+  for (int k = 0; k < 3; ++k) u0(k) = q[D.u_b[k]], th0(k) = q[D.theta_b[k]];
+  r.set(s.out_u, Vec3<S>(x(s.u_out) - u0));
+  r.set(s.out_theta, Vec3<S>(x(s.theta_out) - th0));
+  r.set(energy_, Vec3<S>(x(energy_vars_) - Vec3<S>(S(0.0), el, S(0.0))));
 }
 
 template <class S>

@@ -47,6 +47,7 @@ std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, co
   data->p0_b = Vec3d(b.L, 0.0, 0.0);
   data->u_b = {0, 1, 2};
   data->theta_b = {3, 4, 5};
+  data->massless = true;
   data->prepare(owner);
   return data;
 }

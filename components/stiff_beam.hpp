@@ -7,8 +7,10 @@
 // Variables: q[1..6] = (u_b, theta_b), qd[1..6] (differential); outputs u_b, theta_b.
 // Equations: those of a FlexibleBody with no inertia: K*·q + C*·q̇ = Q_b, the whole-body balance
 // f_a + T_relᵀ·f_b = 0, t_a + T_relᵀ·t_b + p_b × T_relᵀ·f_b = 0, and frame_b's kinematics.
-// A massless beam needs inertia at frame_b (a body): with only a load there, the tip's
-// acceleration is undetermined and the assembler refuses the model as higher index.
+// With a body at frame_b its mass gives the tip's acceleration. With loads alone at one end
+// (WorldForce, FrameForce, …) the beam takes the massless form (FlexibleBody::massless_equations):
+// q, q̇, q̈ algebraic, from K*·q + C*·q̇ = Q_b and its two time derivatives in the rates of the
+// cut flows, which the loads state (Declaration::flow_rates); damped, q stays a state.
 #pragma once
 
 #include "components/dyn_beam.hpp"

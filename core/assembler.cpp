@@ -217,7 +217,12 @@ Dae Assembler::run(Model& model, const std::string& model_name, const AssembleOp
   dae.report_.model_name = model_name;
   Topology t = topology(model, dae.report_);
   const std::set<const Component*> roots = spanning_forest(t, dae.report_);
-  for (Component* c : t.components) c->prepare(roots.count(c) > 0, t.gravity);  // declare
+  mark_flow_rate_nodes(t, roots);
+  for (Component* c : t.components) {  // declare
+    std::vector<bool> rate_frames;
+    for (const Frame* f : c->frames()) rate_frames.push_back(t.rates_at(t.node(f)));
+    c->prepare(roots.count(c) > 0, t.gravity, rate_frames);
+  }
   for (const Component* c : t.components) c->describe(dae.report_.notes);
   const LoopPlan plan = close_loops(t, dae);
   index(t, plan, dae);
@@ -380,7 +385,12 @@ std::set<const Component*> Assembler::spanning_forest(Topology& t, StructureRepo
       throw ModelError(started[0]->name() + ", " + started[1]->name() +
                        ": both give a start state, but only one body of a free tree carries the "
                        "rigid motion (the others follow through their joints); give it for one");
-    const Component* root = started.empty() ? cand.front() : started.front();
+    // not a massless body when there is another: its rigid motion would have no inertia, and it
+    // could not take the massless form (a root is not asked for flow rates)
+    const auto massive =
+        std::find_if(cand.begin(), cand.end(), [](const Component* c) { return !c->massless(); });
+    const Component* first = massive != cand.end() ? *massive : cand.front();
+    const Component* root = started.empty() ? first : started.front();
     roots.insert(root);
     report.roots.push_back(root->name());
     report.trees.push_back("free, root " + root->name() + ": " + join(members, ", "));
@@ -410,6 +420,37 @@ void Assembler::Topology::add_component(Component* c, const std::vector<int>& no
   }
 }
 
+void Assembler::mark_flow_rate_nodes(Topology& t, const std::set<const Component*>& roots) {
+  t.rate_node.assign(t.n_nodes(), false);
+  // A massless body takes the massless form when beyond one of its ends there are only loads
+  // and massless bodies in that form (a chain of StiffBeams ending in a load): grown from the
+  // loaded ends inwards until nothing changes. free_end: the node where the rest lies.
+  std::map<const Component*, int> free_end;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const Component* c : t.components) {
+      if (!c->massless() || roots.count(c) > 0 || free_end.count(c) > 0) continue;
+      std::vector<int> free_nodes;
+      for (const Frame* f : c->frames()) {
+        const int n = t.node(f);
+        bool free = true;
+        for (int fi : t.node_frames[n]) {
+          const Component& other = t.frames[fi]->owner();
+          if (&other == c || (other.states_flow_rates() && other.frames().size() == 1)) continue;
+          const auto it = free_end.find(&other);  // a massless body held through this node
+          if (it == free_end.end() || it->second == n) free = false;
+        }
+        if (free) free_nodes.push_back(n);
+      }
+      // both ends free: nothing holds the body (the structure check says so)
+      if (free_nodes.size() != 1) continue;
+      free_end[c] = free_nodes[0];
+      changed = true;
+    }
+  }
+  for (const auto& [c, n] : free_end) t.rate_node[n] = true;
+}
+
 void Assembler::index(const Topology& t, const LoopPlan& plan, Dae& dae) {
   StructureReport& report = dae.report_;
   std::vector<int> node_base(t.n_nodes(), -1);
@@ -419,7 +460,7 @@ void Assembler::index(const Topology& t, const LoopPlan& plan, Dae& dae) {
     dae.differential_.push_back(differential);
     return static_cast<int>(dae.var_names_.size()) - 1;
   };
-  std::vector<int> first_flow(t.frames.size());
+  std::vector<int> first_flow(t.frames.size()), first_rate(t.frames.size(), -1);
   for (Component* c : t.components) {
     Dae::Slot slot;
     slot.component = c;
@@ -455,7 +496,7 @@ void Assembler::index(const Topology& t, const LoopPlan& plan, Dae& dae) {
       const VarSpec& v = c->variables()[k];
       const bool differential = v.differential && !is_dependent(k);
       const double start = is_dependent(k) ? dependent->second.at(k) : v.start;
-      slot.global[n_frame_vars + k] = add_var(c->name() + "." + v.name, start, differential);
+      slot.global[n_frame_vars + k] = add_var(variable_name(c->name(), v), start, differential);
       slot.differential[n_frame_vars + k] = differential;
     }
     if (dependent != plan.dependent.end())
@@ -474,6 +515,13 @@ void Assembler::index(const Topology& t, const LoopPlan& plan, Dae& dae) {
       (b.kind == EqKind::kKinematic ? report.n_kinematic
        : b.kind == EqKind::kFlow    ? report.n_flow
                                     : report.n_internal) += b.count;
+    }
+    for (const Frame* f : c->frames()) {
+      if (!t.rates_at(t.node(f))) continue;
+      const int l = c->flow_rate_local(*f);
+      if (l < 0)  // mark_flow_rate_nodes asks only components that can
+        throw std::logic_error(f->path() + ": the flow rates asked for were not declared");
+      first_rate[t.frame_id.at(f)] = slot.global[l];
     }
     dae.max_local_ = std::max(dae.max_local_, static_cast<int>(slot.global.size()));
     dae.max_eq_ = std::max(dae.max_eq_, c->n_equations());
@@ -497,6 +545,23 @@ void Assembler::index(const Topology& t, const LoopPlan& plan, Dae& dae) {
     }
     report.n_connection += 6;
     dae.sums_.push_back(std::move(sum));
+    if (!t.rates_at(n)) continue;
+    // the rates of Σf = 0, Σt = 0 at a massless body's loaded end: the cut flows are resolved in
+    // the node's one frame, so their components' rates sum to zero as well
+    for (int order = 1; order <= 2; ++order) {
+      Dae::ConnectionSum rates;
+      rates.eq_offset = static_cast<int>(dae.eq_names_.size());
+      for (int fi : t.node_frames[n]) rates.flows.push_back(first_rate[fi] + 6 * (order - 1));
+      for (int k = 0; k < 6; ++k) {
+        const std::string row =
+            std::string(k < 3 ? "sum_f[" : "sum_t[") + std::to_string(k % 3 + 1) + "]";
+        dae.eq_names_.push_back(order == 1 ? "der(" + set + "." + row + ")"
+                                           : "der(der(" + set + "." + row + "))");
+        dae.eq_owner_.push_back(&t.frames[t.node_frames[n][0]]->owner());
+      }
+      report.n_connection += 6;
+      dae.sums_.push_back(std::move(rates));
+    }
   }
   std::sort(dae.breakpoints_.begin(), dae.breakpoints_.end());
   dae.breakpoints_.erase(std::unique(dae.breakpoints_.begin(), dae.breakpoints_.end()),
@@ -587,8 +652,7 @@ graph::Incidence Assembler::pattern(Dae& dae) {
     }
     if (misused)
       throw ModelError(c.name() + "." + c.equation_name(first_misuse.eq) +
-                       ": uses the derivative of " + c.name() + "." +
-                       c.local_name(first_misuse.var) +
+                       ": uses the derivative of " + c.full_name(first_misuse.var) +
                        ", which the component did not declare differential");
     if (no_entry >= 0)
       throw ModelError(c.name() + "." + c.equation_name(no_entry) +
@@ -720,20 +784,62 @@ void Assembler::classify(const graph::Incidence& incidence, const graph::IndexAn
                          Dae& dae) {
   const int n_var = dae.n_;
   // derivative level: a block whose equations use some y' (a state's derivative, an unknown of
-  // the index-1 system) or an unknown of a derivative-level block; blocks come in solve order
-  dae.derivative_level_.assign(n_var, false);
+  // the index-1 system) or an unknown of a derivative-level block; blocks come in solve order.
+  // A second flow rate (der(der(f)), Declaration::flow_rates) is at that level too: it stands
+  // where a mass would put y', and like an acceleration it is the second derivative of a
+  // position-level unknown (the massless form's q̈ and frame_b's a_0 follow from it). A first
+  // flow rate is left out of the test like a cut flow, without passing that on (a flow at that
+  // level by y', a body's, still passes it on): the massless
+  // form's q̇ and frame_b's v_0, w that it gives are velocities, tested. (Tested, a rate that is
+  // zero where the load lies in a plane, der(t[1]) of the beam's other end, was held to atol
+  // while its rounding is ε·|F|·ω: StiffBeamTipLoad reversed took 1199 steps for 0.5 s, 593
+  // Newton failures; the second rates alone took the forward one from 9123 steps to 25.)
+  // `natural` is that level by propagation; `untested` holds what is left out of the test
+  // without passing it on
+  std::vector<bool> natural(n_var, false), untested(n_var, false), second_rate(n_var, false);
+  for (const Dae::Slot& slot : dae.slots_) {
+    const Component& c = *slot.component;
+    const int n_frame_vars = static_cast<int>(c.frames().size()) * FrameLayout::size;
+    for (int k = 0; k < c.n_internal(); ++k) {
+      const int v = slot.global[n_frame_vars + k];
+      if (c.variables()[k].der_order == 2) second_rate[v] = true;
+      if (c.variables()[k].der_order == 1) untested[v] = true;
+    }
+  }
+  // so are the cut flows at such a body's ends: they are position-level there (a load gives
+  // them, no mass), but like any cut flow their accuracy follows from the poses they determine;
+  // tested, a flow that is zero in exact arithmetic was held to atol while its Newton error is
+  // |F|·δθ (the clamp's axial f[1] of the reversed StiffBeamTipLoad: 267 steps, 127 failures)
+  std::vector<bool> rated_flow(n_var, false);
+  for (const Dae::Slot& slot : dae.slots_) {
+    const Component& c = *slot.component;
+    const bool rated = std::any_of(c.variables().begin(), c.variables().end(),
+                                   [](const VarSpec& v) { return v.der_order > 0; });
+    if (!rated) continue;
+    for (const Frame* f : c.frames()) rated_flow[slot.global[f->local() + FrameLayout::f]] = true;
+  }
+  for (const Dae::ConnectionSum& sum : dae.sums_) {
+    const bool rated = std::any_of(sum.flows.begin(), sum.flows.end(),
+                                   [&](int first) { return rated_flow[first]; });
+    if (!rated) continue;
+    for (int first : sum.flows)
+      for (int k = 0; k < FrameLayout::flows; ++k) untested[first + k] = true;
+  }
   for (const auto& block : analysis.blocks) {
     bool level = false;
+    for (int e : block) level = level || second_rate[analysis.matching.row_to_col[e]];
     for (int e : block)
       for (const auto& entry : incidence.equations[e])
         level = level || entry.on_derivative ||
-                (!dae.differential_[entry.variable] && dae.derivative_level_[entry.variable]);
+                (!dae.differential_[entry.variable] && natural[entry.variable]);
     if (!level) continue;
     for (int e : block) {
       const int v = analysis.matching.row_to_col[e];
-      if (!dae.differential_[v]) dae.derivative_level_[v] = true;
+      if (!dae.differential_[v]) natural[v] = true;
     }
   }
+  dae.derivative_level_.assign(n_var, false);
+  for (int v = 0; v < n_var; ++v) dae.derivative_level_[v] = natural[v] || untested[v];
 }
 
 namespace {
@@ -1302,14 +1408,14 @@ void Assembler::outputs(const Model& model, Dae& dae) {
     const Dae::Slot& slot = *slot_of.at(owned.get());
     const Component& c = *owned;
     for (int j = 0; j < c.n_local(); ++j) {
-      dae.output_names_.push_back(c.name() + "." + c.local_name(j));
+      dae.output_names_.push_back(c.full_name(j));
       dae.output_vars_.push_back(slot.global[j]);
     }
   }
   for (const auto& owned : dae.owned_) {  // the loop cuts
     const Dae::Slot& slot = *slot_of.at(owned.get());
     for (int j = 0; j < owned->n_local(); ++j) {
-      dae.output_names_.push_back(owned->name() + "." + owned->local_name(j));
+      dae.output_names_.push_back(owned->full_name(j));
       dae.output_vars_.push_back(slot.global[j]);
     }
   }

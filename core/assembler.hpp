@@ -4,7 +4,9 @@
 //                    the ground (every source's other end): a tree without a source gets one
 //                    enabled root body; a link that would close a loop is the loop's cut (joints
 //                    are cut first, then rigid connections, then bodies; sources never);
-//   declare          each component declares its variables and equations for its role;
+//   declare          each component declares its variables and equations for its role; where a
+//                    massless body meets loads only, they also declare the rates of their cut
+//                    flows there (the node then sums those too);
 //   close_loops      (core/loop_closure.cpp) each cut frame moves to a node of its own, joined
 //                    to its old node by a LoopCut; the position kinematics are solved, the
 //                    redundant constraints dropped, and as many loop coordinates chosen as
@@ -62,6 +64,9 @@ class Assembler {
   /// The components that own a free tree's rigid-body states; the loop cuts go to t.cuts.
   static std::set<const Component*> spanning_forest(Topology& t, StructureReport& report);
   /// Cuts the loops (core/loop_closure.cpp): adds the LoopCuts to t and to dae.owned_.
+  /// The nodes where a massless component (Component::massless) meets loads only: there its
+  /// cut flows' rates are declared and summed (Topology::rate_node).
+  static void mark_flow_rate_nodes(Topology& t, const std::set<const Component*>& roots);
   static LoopPlan close_loops(Topology& t, Dae& dae);
   static void index(const Topology& t, const LoopPlan& plan, Dae& dae);
   static graph::Incidence pattern(Dae& dae);

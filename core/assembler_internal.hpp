@@ -31,8 +31,12 @@ struct Assembler::Topology {
   Vec3d gravity = Vec3d::Zero();
   const Component* world = nullptr;
   std::vector<LoopCutSite> cuts;  ///< spanning_forest's, in the order found
+  /// node -> whether its frames declare and sum flow rates (Assembler::mark_flow_rate_nodes)
+  std::vector<bool> rate_node;
   int n_nodes() const { return static_cast<int>(node_frames.size()); }
   int node(const Frame* f) const { return node_of[frame_id.at(f)]; }
+  /// Whether node n sums flow rates (a node made by a loop cut never does).
+  bool rates_at(int n) const { return n < static_cast<int>(rate_node.size()) && rate_node[n]; }
   /// Moves frame f to node n (a cut).
   void move_frame(const Frame* f, int n);
   /// Registers the frames of an added component (a LoopCut) at the given nodes.

@@ -81,7 +81,14 @@ struct VarSpec {
   std::string unit;
   double start = 0.0;
   bool differential = false;  ///< its time derivative appears in the equations
+  /// It stands for this time derivative (1 or 2) of `name`, and is named der(…) or der(der(…))
+  /// of its full name: the rates of a frame's cut flows (Declaration::flow_rates).
+  int der_order = 0;
 };
+
+/// The full name of an internal variable of component `component`: "beam.q[1]", or for a rate
+/// (VarSpec::der_order) "der(load.frame_b.f[1])", "der(der(load.frame_b.f[1]))".
+std::string variable_name(const std::string& component, const VarSpec& v);
 
 /// The kinematic level an equation states, when it states one: the assembler's loop closing
 /// (core/loop_closure.cpp) solves the position-level equations alone for the poses.
@@ -123,8 +130,9 @@ struct Link {
 /// Collects a component's internal variables and equations during declare().
 class Declaration {
  public:
-  Declaration(Component& c, const Vec3d& gravity, bool root)
-      : c_(c), gravity_(gravity), root_(root) {}
+  Declaration(Component& c, const Vec3d& gravity, bool root,
+              const std::vector<bool>& rate_frames = {})
+      : c_(c), gravity_(gravity), root_(root), rate_frames_(rate_frames) {}
   /// A scalar variable.
   Var variable(const std::string& name, const std::string& unit, double start,
                bool differential = false);
@@ -142,6 +150,16 @@ class Declaration {
   }
   /// A block of `count` equations, at kinematic level `level` if it states one.
   Eqs equations(const std::string& name, int count, EqKind kind, EqLevel level = EqLevel::kNone);
+  /// Whether the assembler asks for the rates of frame f's cut flows: f's node joins a massless
+  /// body (Component::massless) to loads only, whose flows the body's rates depend on. A
+  /// component asked must declare them (flow_rates) and state them.
+  bool wants_flow_rates(const Frame& f) const;
+  /// Declares the first and second time derivatives of frame f's cut force and torque, as
+  /// resolved in f: 12 variables der(f)[1..3], der(t)[1..3], der(der(f))[1..3], der(der(t))[1..3]
+  /// named after the frame; returns the first. Those of a frame the assembler asked for are
+  /// summed over f's node like the flows themselves (Σ der(f) = 0, Σ der(der(f)) = 0); another
+  /// frame's are the component's own unknowns.
+  int flow_rates(const Frame& f);
   /// The World's gravity vector resolved in world [m/s²] (zero when the model has no World).
   const Vec3d& gravity() const { return gravity_; }
   /// Whether the assembler made this component a root (it owns six rigid-body states).
@@ -153,6 +171,7 @@ class Declaration {
   Component& c_;
   Vec3d gravity_;
   bool root_;
+  std::vector<bool> rate_frames_;  // per frame of c_: whether the assembler asks for its rates
 };
 
 /// How much scratch space one evaluation of a component needs, in elements: `scalars` of the
@@ -296,6 +315,16 @@ class Component {
   virtual void describe(std::vector<std::string>& /*lines*/) const {}
   /// How readily the assembler cuts this component's kinematic edge to open a closed loop.
   virtual CutPreference cut_preference() const { return CutPreference::kRigid; }
+  /// Whether the component has no inertia at all (a StiffBeam): a frame of it whose node holds
+  /// only loads cannot get its acceleration from a mass there, so the assembler asks the
+  /// component and the loads for the rates of their cut flows (Declaration::wants_flow_rates),
+  /// the differentiated equations an index reduction would need.
+  virtual bool massless() const { return false; }
+  /// Whether the component is a load that can state the rates of its frame's cut flows when
+  /// asked (its flows are functions of time and of its frame's potentials).
+  virtual bool states_flow_rates() const { return false; }
+  /// The first of frame f's 12 summed flow rates (Declaration::flow_rates), or −1.
+  int flow_rate_local(const Frame& f) const;
 
   const std::vector<VarSpec>& variables() const { return vars_; }
   const std::vector<EqBlock>& equation_blocks() const { return eqs_; }
@@ -307,6 +336,9 @@ class Component {
   int n_equations() const { return n_equations_; }
   /// Name of local variable `i` relative to the component ("frame_a.r_0[1]", "phi").
   std::string local_name(int i) const;
+  /// Full name of local variable `i`: "beam.frame_a.r_0[1]", "beam.q[1]",
+  /// "der(force.frame_b.f[1])" (variable_name).
+  std::string full_name(int i) const;
   /// Name of local equation `i` relative to the component ("pose.r_0[1]").
   std::string equation_name(int i) const;
 
@@ -326,8 +358,9 @@ class Component {
   /// the Dep evaluation records) may be nonzero.
   virtual void dense_jacobian(const Eval<double>& /*x*/, double* /*dy*/, double* /*dyp*/) const {}
 
-  /// Clears and re-runs declare() for the given role. Called by the assembler.
-  void prepare(bool root, const Vec3d& gravity);
+  /// Clears and re-runs declare() for the given role; `rate_frames` (per frame, or empty) says
+  /// for which frames the assembler asks for flow rates. Called by the assembler.
+  void prepare(bool root, const Vec3d& gravity, const std::vector<bool>& rate_frames = {});
 
  protected:
   /// Declare internal variables and equation blocks; check parameters (throw ParameterError).
@@ -348,6 +381,8 @@ class Component {
   std::vector<EqBlock> eqs_;
   int n_equations_ = 0;
   bool root_ = false;
+  std::vector<int> flow_rate_local_;             // per frame: first summed flow rate, or −1
+  std::string frame_variable_name(int i) const;  // "frame_a.r_0[1]" for i < 30·frames
 };
 
 /// Dispatches the three scalar types to Derived::equations<S>.

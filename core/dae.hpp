@@ -97,6 +97,8 @@ class Dae {
   /// Per variable: is it an algebraic unknown at derivative level — one whose value depends on
   /// some y' (an acceleration, a cut flow), as the BLT order of the index-1 system shows? Its
   /// Newton error is 1/h times the states', like y' itself (solver/ida_solver.cpp uses this).
+  /// Also a second flow rate, and the cut flows and first flow rates where a massless body
+  /// meets loads only (Assembler::classify): flows whose accuracy follows from the poses.
   const std::vector<bool>& derivative_level() const { return derivative_level_; }
   /// Per variable: is it an algebraic unknown no other equation reads — one the rest of the
   /// system does not depend on (an energy, a load's power, an open frame's pose)? Its Newton

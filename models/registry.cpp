@@ -110,6 +110,7 @@ const std::vector<ModelSpec>& models() {
     for (ModelSpec& s : thesis_specs()) m.push_back(std::move(s));
     m.push_back(end_moment_beam_spec());
     m.push_back(spin_up_spec());
+    m.push_back(stiff_beam_tip_load_spec());
     for (ModelSpec& s : loop_specs()) m.push_back(std::move(s));
     return m;
   }();

@@ -136,6 +136,8 @@ ModelSpec free_fall_spec();
 ModelSpec sliding_mass_spec();
 ModelSpec pendulum_chain_spec();
 ModelSpec spin_up_spec();
+/// StiffBeamTipLoad (models/stiff_beam_load.cpp).
+ModelSpec stiff_beam_tip_load_spec();
 /// The thesis models, their Reversed and Flipped variants, FreeBeam and the chains.
 std::vector<ModelSpec> thesis_specs();
 /// The closed-loop models (models/loops.cpp): ClampedClampedBeam, BeamPrescribedBothEnds,

@@ -45,7 +45,8 @@ struct Problem {
 /// until issue 7, the corrector could accept such unknowns unconverged), and one that passes
 /// through zero is not held to atol. An algebraic unknown at derivative level
 /// (Dae::derivative_level: an acceleration, a cut flow) is left out of the test, as IDA leaves y'
-/// out: its Newton error is cj = 1/h times the states' and is controlled through them. Testing it
+/// out: its Newton error is cj = 1/h times the states' and is controlled through them. (So are
+/// a massless body's cut flows and their rates, which no y' gives: Assembler::classify.) Testing it
 /// made the start of a step-loaded beam fail: at h ≈ 1e-24 the rounding of the states, times
 /// 1/h, swamps any tolerance (Beam15 at its defaults, ForceXZTorqueXZ at nelm ≥ 6 and rtol
 /// 1e-10: IDA_CONV_FAIL at t ≈ 0). A leaf (Dae::leaf: an unknown no other equation reads, an

@@ -168,6 +168,18 @@ TEST(Cli, LoopModelsShowTheirCutAndTheirFrequencies) {
   EXPECT_THAT(apart.err, AllOf(HasSubstr("theta0"), HasSubstr("cannot meet")));
 }
 
+TEST(Cli, AMasslessBeamWithALoadAloneSaysWhatItDifferentiated) {
+  const Output s = flexframe("structure StiffBeamTipLoad");
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_THAT(s.out, AllOf(HasSubstr("massless form (nothing with mass beyond frame_b)"),
+                           HasSubstr("der(der(elastic))"), HasSubstr("der(beam.frame_b.f[1])"),
+                           HasSubstr("structural index: 1")));
+  // no states: `static` says how to see the unknowns instead of printing nothing
+  const Output st = flexframe("static StiffBeamTipLoad --set f=0");
+  ASSERT_EQ(st.status, 0) << st.err;
+  EXPECT_THAT(st.out, HasSubstr("no states to show: --out"));
+}
+
 TEST(Cli, StaticSolveOfADampedPendulum) {
   const Output o = flexframe("static Pendulum --set phi0=30 --set d=1");
   ASSERT_EQ(o.status, 0) << o.err;

@@ -281,7 +281,12 @@ INSTANTIATE_TEST_SUITE_P(
                       // long enough that a dense row's chain rule is what a colouring would miss
                       std::pair<const char*, test::Params>{"ForceXZTorqueXZ", {{"nelm", 20.0}}},
                       std::pair<const char*, test::Params>{"BeamChain",
-                                                           {{"k", 2.0}, {"segments", 2.0}}}),
+                                                           {{"k", 2.0}, {"segments", 2.0}}},
+                      // the massless form: the flow rates, the Taylor-mode rate equations
+                      std::pair<const char*, test::Params>{"StiffBeamTipLoad", {{"turn", 0.8}}},
+                      std::pair<const char*, test::Params>{"StiffBeamTipLoad",
+                                                           {{"reversed", 1.0}, {"turn", 0.8}}},
+                      std::pair<const char*, test::Params>{"StiffBeamTipLoad", {{"alpha2", 0.02}}}),
     [](const auto& info) {
       return std::string(info.param.first) + "_" + std::to_string(info.index);
     });

@@ -84,7 +84,7 @@ TEST_P(AllocationFree, ResidualAndJacobian) {
 
 INSTANTIATE_TEST_SUITE_P(AllModels, AllocationFree,
                          ::testing::Values("Pendulum", "FreeFall", "SlidingMass", "ForceXZTorqueXZ",
-                                           "FreeBeam", "SpinUpBeam"));
+                                           "FreeBeam", "SpinUpBeam", "StiffBeamTipLoad"));
 
 }  // namespace
 }  // namespace flexframe

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/math.hpp"
+#include "core/taylor.hpp"
 
 namespace flexframe {
 namespace {
@@ -86,6 +87,36 @@ TEST(Jet, WorksInsideEigenExpressions) {
   const Vec3<Dual> c = v.cross(Vec3d(0, 0, 1).cast<Dual>());  // (v2, −v1, 0)
   EXPECT_EQ(c(0).t.d[1], 1.0);
   EXPECT_EQ(c(1).t.d[0], -1.0);
+}
+
+TEST(Taylor2, RatesOfProductsAndRotationsAreTheClosedForms) {
+  // x(t) = sin(ω·t) at t0: ẋ = ω·cos, ẍ = −ω²·sin; y = x·cos(x) differentiated by hand
+  const double w = 3.0, t0 = 0.4, x = std::sin(w * t0), xd = w * std::cos(w * t0),
+               xdd = -w * w * std::sin(w * t0);
+  const Taylor2<double> X = Taylor2<double>::from_rates(x, xd, xdd);
+  const Taylor2<double> Y = X * cos(X);
+  const double yd = xd * std::cos(x) - x * std::sin(x) * xd;
+  const double ydd = xdd * std::cos(x) - 2 * xd * xd * std::sin(x) - x * std::cos(x) * xd * xd -
+                     x * std::sin(x) * xdd;
+  EXPECT_NEAR(Y.rate(0), x * std::cos(x), 1e-15);
+  EXPECT_NEAR(Y.rate(1), yd, 1e-14);
+  EXPECT_NEAR(Y.rate(2), ydd, 1e-13);
+  // a planar rotation through Eigen: d/dt T(φ) = −φ̇·skew(n)·T for T the transform into the
+  // rotated frame (math.hpp), and its second rate (−φ̈·skew(n) + φ̇²·skew(n)²)·T
+  const Vec3d n = Vec3d::UnitZ();
+  const Mat3<Taylor2<double>> T = planar_rotation<Taylor2<double>>(n, X);
+  const Mat3d T0 = planar_rotation<double>(n, x), K = skew<double>(n);
+  const Mat3d Td = -xd * K * T0, Tdd = (-xdd * K + xd * xd * K * K) * T0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(T(i, j).rate(1), Td(i, j), 1e-14);
+      EXPECT_NEAR(T(i, j).rate(2), Tdd(i, j), 1e-13);
+    }
+  // the coefficients may be AD scalars: ∂ẏ/∂ẋ = cos(x) − x·sin(x) from a Dual seed on ẋ
+  Dual dxd(xd);
+  dxd.t.d[0] = 1.0;
+  const Taylor2<Dual> XD(Dual(x), dxd, Dual(0.5 * xdd));
+  EXPECT_NEAR((XD * cos(XD)).rate(1).t.d[0], std::cos(x) - x * std::sin(x), 1e-14);
 }
 
 }  // namespace

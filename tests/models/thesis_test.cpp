@@ -209,7 +209,8 @@ TEST(MaterialDamping, EveryBeamModelTakesTheSwitchWithItsDocumentedDefault) {
         if (p.name == name) return true;
       return false;
     };
-    if (!has("nelm")) continue;
+    // a massless beam (StiffBeamTipLoad: no rho) has no mode to put zeta at; alpha2 is its C/K
+    if (!has("nelm") || !has("rho")) continue;
     ++beams;
     bool is_thesis = false;
     for (const std::string& t : thesis) is_thesis |= m.name == t || m.name == t + "Reversed";
