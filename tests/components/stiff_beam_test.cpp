@@ -110,6 +110,23 @@ struct LoadedOnly {
   }
 };
 
+/// The largest deviations of a frame's y position, velocity and acceleration from the
+/// quasi-static c·F(t), F = P·sin(ω·t), each relative to its amplitude c·P, c·P·ω, c·P·ω².
+struct TipDeviation {
+  double r = 0, v = 0, a = 0;
+};
+TipDeviation tip_deviation(const test::Trajectory& tr, const std::string& frame, double c, double P,
+                           double w) {
+  TipDeviation d;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    const double F = P * std::sin(w * tr.t[k]), Fd = P * w * std::cos(w * tr.t[k]);
+    d.r = std::max(d.r, std::abs(tr(frame + ".r_0[2]", k) - c * F) / (c * P));
+    d.v = std::max(d.v, std::abs(tr(frame + ".v_0[2]", k) - c * Fd) / (c * P * w));
+    d.a = std::max(d.a, std::abs(tr(frame + ".a_0[2]", k) + c * w * w * F) / (c * P * w * w));
+  }
+  return d;
+}
+
 TEST(StiffBeam, ALoadAloneMovesItsTipQuasiStaticallyWithExactRates) {
   // No inertia: u_y = F(t)·L³/(3EI) at every instant, so frame_b's velocity and acceleration
   // are Ḟ·L³/(3EI) and F̈·L³/(3EI), which only the differentiated load and elastic equations
@@ -120,20 +137,12 @@ TEST(StiffBeam, ALoadAloneMovesItsTipQuasiStaticallyWithExactRates) {
   const double EI = s.b.E * s.b.section.I_z, L = s.b.L, c = L * L * L / (3 * EI);
   const auto tr = test::simulate_into_memory(dae, test::tight(0.3, 1e-3));
   const double w = 2 * 3.14159265358979323846 * 5.0;
-  double worst_r = 0, worst_v = 0, worst_a = 0;
-  for (std::size_t k = 0; k < tr.t.size(); ++k) {
-    const double t = tr.t[k];
-    worst_r = std::max(worst_r, std::abs(tr("beam.frame_b.r_0[2]", k) - c * kP * std::sin(w * t)));
-    worst_v =
-        std::max(worst_v, std::abs(tr("beam.frame_b.v_0[2]", k) - c * kP * w * std::cos(w * t)));
-    worst_a = std::max(worst_a,
-                       std::abs(tr("beam.frame_b.a_0[2]", k) + c * kP * w * w * std::sin(w * t)));
-  }
+  const TipDeviation d = tip_deviation(tr, "beam.frame_b", c, kP, w);
   // algebraic unknowns, solved by Newton to a fraction of atol = 1e-12 at every step: nothing
   // is integrated, so the error is the Newton tolerance's (a wrong rate term is O(1) off)
-  EXPECT_LT(worst_r / (c * kP), 1e-8);
-  EXPECT_LT(worst_v / (c * kP * w), 1e-8);
-  EXPECT_LT(worst_a / (c * kP * w * w), 1e-8);
+  EXPECT_LT(d.r, 1e-8);
+  EXPECT_LT(d.v, 1e-8);
+  EXPECT_LT(d.a, 1e-8);
   // energy: the load's power F·v_b all goes into E_el = ½·c·F² (no mass, no damping, a clamp)
   double worst_e = 0, worst_p = 0;
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
@@ -226,17 +235,11 @@ TEST(StiffBeam, ReversedItCarriesTheSameLoad) {
   const double EI = s.b.E * s.b.section.I_z, L = s.b.L, c = L * L * L / (3 * EI);
   const auto tr = test::simulate_into_memory(dae, test::tight(0.2, 1e-3));
   const double w = 2 * 3.14159265358979323846 * 5.0;
-  double worst = 0, worst_v = 0, worst_a = 0;
-  for (std::size_t k = 0; k < tr.t.size(); ++k) {
-    const double t = tr.t[k], F = kSmall * std::sin(w * t), Fd = kSmall * w * std::cos(w * t);
-    worst = std::max(worst, std::abs(tr("beam.frame_a.r_0[2]", k) - c * F));
-    worst_v = std::max(worst_v, std::abs(tr("beam.frame_a.v_0[2]", k) - c * Fd));
-    worst_a = std::max(worst_a, std::abs(tr("beam.frame_a.a_0[2]", k) + c * w * w * F));
-  }
+  const TipDeviation d = tip_deviation(tr, "beam.frame_a", c, kSmall, w);
   const double theta = kSmall * L * L / (2 * EI);
-  EXPECT_LT(worst / (c * kSmall), theta * theta);
-  EXPECT_LT(worst_v / (c * kSmall * w), theta * theta);
-  EXPECT_LT(worst_a / (c * kSmall * w * w), theta * theta);
+  EXPECT_LT(d.r, theta * theta);
+  EXPECT_LT(d.v, theta * theta);
+  EXPECT_LT(d.a, theta * theta);
 }
 
 TEST(StiffBeam, ChainedTheyEqualOneBeam) {
@@ -265,17 +268,11 @@ TEST(StiffBeam, ChainedTheyEqualOneBeam) {
   const double EI = whole.E * whole.section.I_z, L = whole.L, c = L * L * L / (3 * EI);
   const auto tr = test::simulate_into_memory(dae, test::tight(0.2, 1e-3));
   const double w = 2 * 3.14159265358979323846 * 5.0;
-  double worst = 0, worst_v = 0, worst_a = 0;
-  for (std::size_t k = 0; k < tr.t.size(); ++k) {
-    const double t = tr.t[k], F = kSmall * std::sin(w * t), Fd = kSmall * w * std::cos(w * t);
-    worst = std::max(worst, std::abs(tr("b2.frame_b.r_0[2]", k) - c * F));
-    worst_v = std::max(worst_v, std::abs(tr("b2.frame_b.v_0[2]", k) - c * Fd));
-    worst_a = std::max(worst_a, std::abs(tr("b2.frame_b.a_0[2]", k) + c * w * w * F));
-  }
+  const TipDeviation d = tip_deviation(tr, "b2.frame_b", c, kSmall, w);
   const double theta = kSmall * L * L / (2 * EI);
-  EXPECT_LT(worst / (c * kSmall), 3 * theta * theta);
-  EXPECT_LT(worst_v / (c * kSmall * w), 3 * theta * theta);
-  EXPECT_LT(worst_a / (c * kSmall * w * w), 3 * theta * theta);
+  EXPECT_LT(d.r, 3 * theta * theta);
+  EXPECT_LT(d.v, 3 * theta * theta);
+  EXPECT_LT(d.a, 3 * theta * theta);
 }
 
 TEST(StiffBeam, EveryRateIsTheDerivativeOfItsQuantity) {
