@@ -1,18 +1,25 @@
 cmake_minimum_required(VERSION 3.22)
 project(flexframe VERSION 0.1.0 LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-option(FLEXFRAME_WERROR "Treat warnings as errors" ON)
-option(FLEXFRAME_TESTS "Build the tests" ON)
-option(FLEXFRAME_BENCH "Build the benchmarks" ON)
+# ---- options. As a subproject (add_subdirectory, FetchContent) flexframe builds its libraries
+# only, takes the parent's build type and compiler flags, and keeps its warnings to itself.
+option(FLEXFRAME_BUILD_CLI "Build the flexframe command-line tool (needs CLI11)" ${PROJECT_IS_TOP_LEVEL})
+option(FLEXFRAME_BUILD_TESTS "Build the tests (needs GoogleTest)" ${PROJECT_IS_TOP_LEVEL})
+option(FLEXFRAME_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
+option(FLEXFRAME_WERROR "Treat warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 option(FLEXFRAME_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # a sanitizer build brings its own flags (below) and keeps assertions: no default build type
-if(NOT CMAKE_BUILD_TYPE AND NOT FLEXFRAME_SANITIZE)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES
+   AND NOT FLEXFRAME_SANITIZE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+endif()
 
+# these apply to flexframe's own targets (this directory and below), never to a parent project's
 add_compile_options(-Wall -Wextra)
 if(FLEXFRAME_SANITIZE)
   # -O1 keeps the sanitized test suite fast enough for CI, -g1 gives reports their source lines
@@ -25,19 +32,34 @@ if(FLEXFRAME_WERROR)
   add_compile_options(-Werror)
 endif()
 
+include(GNUInstallDirs)
+
 # ---- dependencies (Debian packages, see scripts/install-deps.sh)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_path(SUNDIALS_INCLUDE_DIR ida/ida.h REQUIRED)
-find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
-foreach(lib sundials_ida sundials_nvecserial sundials_sunmatrixsparse sundials_sunlinsolklu klu)
-  find_library(LIB_${lib} ${lib} REQUIRED)
-endforeach()
+include(cmake/flexframeDependencies.cmake)  # SUNDIALS IDA and KLU, for flexframe::solver only
+if(NOT flexframe_solver_deps_FOUND)
+  message(FATAL_ERROR "flexframe needs ${flexframe_solver_deps_MISSING} (Debian: libsundials-dev "
+                      "libsuitesparse-dev; see scripts/install-deps.sh)")
+endif()
 
-# ---- the library: core, components, solver
-add_library(flexframe_core
+# ---- the libraries. Each has its own include root, so the build enforces the one-way
+# dependencies: core sees Eigen only; components and solver see core; nothing sees the solver's
+# SUNDIALS and KLU. Static by default (BUILD_SHARED_LIBS=ON for shared).
+function(flexframe_library name)
+  add_library(flexframe_${name} ${ARGN})
+  add_library(flexframe::${name} ALIAS flexframe_${name})
+  set_target_properties(flexframe_${name} PROPERTIES EXPORT_NAME ${name}
+                                                     POSITION_INDEPENDENT_CODE ON)
+  target_compile_features(flexframe_${name} PUBLIC cxx_std_17)
+  target_include_directories(flexframe_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+endfunction()
+
+flexframe_library(core
   core/assembler.cpp
   core/component.cpp
-  core/csv_writer.cpp
+  core/results.cpp
   core/dae.cpp
   core/graph.cpp
   core/loop_closure.cpp
@@ -45,22 +67,34 @@ add_library(flexframe_core
   core/math.cpp
   core/model.cpp
   core/text.cpp
-  core/time_function.cpp
+  core/time_function.cpp)
+target_link_libraries(flexframe_core PUBLIC Eigen3::Eigen)
+# <flexframe/version.hpp>
+configure_file(cmake/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/include/flexframe/version.hpp @ONLY)
+target_include_directories(flexframe_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated/include>)
+
+flexframe_library(components
   components/beam/cross_section.cpp
   components/beam/invariants.cpp
   components/dyn_beam.cpp
-  components/modal.cpp
   components/fe_body.cpp
-  components/stiff_beam.cpp
-  components/flexible_body.cpp
   components/fixed.cpp
+  components/fixed_rotation.cpp
   components/fixed_translation.cpp
+  components/flexible_body.cpp
   components/forces.cpp
   components/frame_equations.cpp
   components/joint_axis.cpp
+  components/modal.cpp
   components/prismatic.cpp
   components/revolute.cpp
   components/rigid_body.cpp
+  components/stiff_beam.cpp)
+target_link_libraries(flexframe_components PUBLIC flexframe_core)
+
+flexframe_library(solver
   solver/explicit_rk.cpp
   solver/fixed_step.cpp
   solver/genalpha.cpp
@@ -68,44 +102,74 @@ add_library(flexframe_core
   solver/klu.cpp
   solver/linear_modes.cpp
   solver/newton.cpp)
-target_include_directories(flexframe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flexframe_core PUBLIC Eigen3::Eigen)
-target_include_directories(flexframe_core PRIVATE ${SUNDIALS_INCLUDE_DIR} ${KLU_INCLUDE_DIR})
-target_link_libraries(flexframe_core PRIVATE
-  ${LIB_sundials_ida} ${LIB_sundials_nvecserial} ${LIB_sundials_sunmatrixsparse}
-  ${LIB_sundials_sunlinsolklu} ${LIB_klu})
+target_link_libraries(flexframe_solver PUBLIC flexframe_core PRIVATE flexframe_private::solver_deps)
 
-# ---- named models
-add_library(flexframe_models
-  models/registry.cpp
-  models/pendulum.cpp
-  models/free_fall.cpp
-  models/sliding_mass.cpp
-  models/pendulum_chain.cpp
-  models/spin_up.cpp
-  models/thesis.cpp
-  models/loops.cpp
-  models/stiff_beam_load.cpp
-  models/thesis_report.cpp
-  models/modal_reference.cpp
-  models/bare_ode.cpp)
-target_link_libraries(flexframe_models PUBLIC flexframe_core)
+# the umbrella: all three, and <flexframe/flexframe.hpp>
+add_library(flexframe_flexframe INTERFACE)
+add_library(flexframe::flexframe ALIAS flexframe_flexframe)
+set_target_properties(flexframe_flexframe PROPERTIES EXPORT_NAME flexframe)
+target_include_directories(flexframe_flexframe INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(flexframe_flexframe INTERFACE flexframe_components flexframe_solver)
+
+# ---- the package: find_package(flexframe) gives flexframe::core, ::components, ::solver and
+# ::flexframe
+include(CMakePackageConfigHelpers)
+set(FLEXFRAME_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/flexframe)
+install(TARGETS flexframe_core flexframe_components flexframe_solver flexframe_flexframe
+        EXPORT flexframeTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY core/include/ components/include/ solver/include/ include/
+                  ${CMAKE_CURRENT_BINARY_DIR}/generated/include/
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT flexframeTargets NAMESPACE flexframe:: DESTINATION ${FLEXFRAME_CMAKE_DIR})
+configure_package_config_file(cmake/flexframeConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/flexframeConfig.cmake INSTALL_DESTINATION ${FLEXFRAME_CMAKE_DIR})
+# 0.x: a minor version may change the API
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/flexframeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/flexframeConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/flexframeConfigVersion.cmake
+              cmake/flexframeDependencies.cmake
+        DESTINATION ${FLEXFRAME_CMAKE_DIR})
+install(FILES LICENSE README.md CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# ---- named models (the command line's, the tests' and the benchmarks'; not installed)
+if(FLEXFRAME_BUILD_CLI OR FLEXFRAME_BUILD_TESTS OR FLEXFRAME_BUILD_BENCH)
+  add_library(flexframe_models STATIC
+    models/registry.cpp
+    models/pendulum.cpp
+    models/free_fall.cpp
+    models/sliding_mass.cpp
+    models/pendulum_chain.cpp
+    models/spin_up.cpp
+    models/thesis.cpp
+    models/loops.cpp
+    models/stiff_beam_load.cpp
+    models/thesis_report.cpp
+    models/modal_reference.cpp
+    models/bare_ode.cpp)
+  target_include_directories(flexframe_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(flexframe_models PUBLIC flexframe::flexframe)
+endif()
 
 # ---- command line
-find_package(CLI11 REQUIRED)
-add_executable(flexframe app/main.cpp app/bench.cpp app/cli_common.cpp app/fe_cli.cpp app/plot.cpp)
-target_link_libraries(flexframe PRIVATE flexframe_models CLI11::CLI11)
-target_compile_definitions(flexframe PRIVATE FLEXFRAME_VERSION="${PROJECT_VERSION}")
-add_executable(example_pendulum app/example_pendulum.cpp)
-target_link_libraries(example_pendulum PRIVATE flexframe_core)
+if(FLEXFRAME_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  add_executable(flexframe app/main.cpp app/bench.cpp app/cli_common.cpp app/fe_cli.cpp
+                           app/plot.cpp app/progress.cpp)
+  target_link_libraries(flexframe PRIVATE flexframe_models CLI11::CLI11)
+  install(TARGETS flexframe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 
-if(FLEXFRAME_TESTS)
+if(FLEXFRAME_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(FLEXFRAME_BENCH)
-  find_package(benchmark QUIET)
-  if(benchmark_FOUND)
-    add_subdirectory(bench)
-  endif()
+if(FLEXFRAME_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
 endif()

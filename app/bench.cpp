@@ -14,9 +14,9 @@
 #include <sstream>
 
 #include "app/plot.hpp"
-#include "core/assembler.hpp"
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/core/assembler.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 #include "models/bare_ode.hpp"
 #include "models/modal_reference.hpp"
 

@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "core/assembler.hpp"
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/core/assembler.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe::cli {
 

@@ -7,10 +7,10 @@
 #include <utility>
 #include <vector>
 
-#include "core/dae.hpp"
-#include "core/model.hpp"
+#include "flexframe/core/dae.hpp"
+#include "flexframe/core/model.hpp"
+#include "flexframe/solver/ida_solver.hpp"
 #include "models/registry.hpp"
-#include "solver/ida_solver.hpp"
 
 namespace flexframe::cli {
 
@@ -49,6 +49,7 @@ struct RunArgs {
   std::string t_end, dt_out, rtol, atol, max_step, max_steps, max_rows;
   std::string method, dt, rho_inf;
   bool no_reduce = false;  ///< `--no-reduce`: integrate every unknown (for comparisons)
+  bool quiet = false;      ///< `--quiet`: no progress line
 };
 
 /// The defaults of `spec` with the options given on the command line.

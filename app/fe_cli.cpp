@@ -6,9 +6,9 @@
 #include <sstream>
 
 #include "app/cli_common.hpp"
-#include "components/fe_body.hpp"
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/components/fe_body.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe::cli {
 

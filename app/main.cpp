@@ -24,15 +24,17 @@
 #include "app/cli_common.hpp"
 #include "app/fe_cli.hpp"
 #include "app/plot.hpp"
-#include "core/assembler.hpp"
-#include "core/csv_writer.hpp"
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "app/progress.hpp"
+#include "flexframe/core/assembler.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/results.hpp"
+#include "flexframe/core/text.hpp"
+#include "flexframe/solver/ida_solver.hpp"
+#include "flexframe/solver/linear_modes.hpp"
+#include "flexframe/version.hpp"
 #include "models/modal_reference.hpp"
 #include "models/registry.hpp"
 #include "models/thesis_report.hpp"
-#include "solver/ida_solver.hpp"
-#include "solver/linear_modes.hpp"
 
 namespace ff = flexframe;
 using namespace flexframe::cli;
@@ -123,62 +125,6 @@ int show_params(const std::string& name) {
   return kDone;
 }
 
-/// Glob match with '*' (any run of characters) and '?' (one character), in O(|p|·|s|) at worst:
-/// on a mismatch only the last '*' backtracks.
-bool glob(const std::string& p, const std::string& s) {
-  std::size_t i = 0, j = 0, star = std::string::npos, resume = 0;
-  while (j < s.size()) {
-    if (i < p.size() && (p[i] == '?' || p[i] == s[j])) {
-      ++i, ++j;
-    } else if (i < p.size() && p[i] == '*') {
-      star = i++;
-      resume = j;
-    } else if (star != std::string::npos) {
-      i = star + 1;
-      j = ++resume;
-    } else {
-      return false;
-    }
-  }
-  while (i < p.size() && p[i] == '*') ++i;
-  return i == p.size();
-}
-
-/// The outputs whose names match one of `patterns` (all of them when there are none).
-std::pair<std::vector<std::string>, std::vector<int>> select_outputs(
-    const ff::Dae& dae, const std::vector<std::string>& patterns) {
-  std::vector<std::string> names;
-  std::vector<int> vars;
-  std::vector<bool> used(patterns.size(), false);
-  for (std::size_t k = 0; k < dae.output_names().size(); ++k) {
-    const std::string& n = dae.output_names()[k];
-    bool keep = patterns.empty();
-    for (std::size_t p = 0; p < patterns.size(); ++p)
-      if (glob(patterns[p], n)) keep = used[p] = true;
-    if (!keep) continue;
-    names.push_back(n);
-    vars.push_back(dae.output_variables()[k]);
-  }
-  for (std::size_t p = 0; p < patterns.size(); ++p) {
-    if (used[p]) continue;
-    // examples from this model: its first output and its last frame position
-    const auto& all = dae.output_names();
-    std::string examples = all.empty() ? std::string("(none)") : all.front();
-    for (auto n = all.rbegin(); n != all.rend(); ++n)
-      if (n->find(".r_0[1]") != std::string::npos) {
-        if (*n != examples) examples += ", " + *n;
-        break;
-      }
-    const std::string comma = patterns[p].find(',') != std::string::npos
-                                  ? "; patterns are separated by spaces, not commas"
-                                  : "";
-    throw ff::ParameterError("--vars '" + patterns[p] + "': matches no variable" + comma +
-                             "; names in this model look like " + examples +
-                             " ('*' matches any run of characters)");
-  }
-  return {names, vars};
-}
-
 /// Prints each component's validity warning (Component::check_solution) on stderr once per
 /// component and run: at the first solution that raises it.
 class ValidityWarnings {
@@ -205,12 +151,14 @@ int run(const RunArgs& a) {
   Built b = build(a.model, a.sets, !a.no_reduce);
   const ff::SolverOptions defaults = solver_options(*b.spec, a);
   const std::string path = a.out.empty() ? b.spec->name + ".csv" : a.out;
-  auto [names, columns] = select_outputs(b.dae, a.vars);
+  ff::OutputSelection sel = ff::select_outputs(b.dae, a.vars, "--vars");
+  const std::size_t n_columns = sel.names.size() + 1;
   ff::SolverOptions o = defaults;
   o.stop_request = &g_signal;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  ff::CsvWriter csv(path, names, columns);
+  const auto out = ff::open_results(path, sel.names, std::move(sel.variables));
+  ff::ResultWriter& csv = *out;
   ValidityWarnings warnings(b.dae);
   std::cout << b.spec->name << ": " << b.dae.full_size() << " unknowns (" << b.dae.size()
             << " for the solver), " << b.dae.structure().states.size()
@@ -224,6 +172,10 @@ int run(const RunArgs& a) {
   }
   // what the components chose for the user (a modal beam's modes), as `structure` shows it
   for (const std::string& note : b.dae.structure().notes) std::cout << "  " << note << "\n";
+  const std::string undamped = undamped_warning(*b.model, *b.spec, o.method);
+  if (!undamped.empty()) std::cerr << "warning: " << undamped << std::endl;
+  ProgressLine progress(o.t_start, o.t_end, !a.quiet);
+  o.progress = [&progress](double t, long steps) { progress.update(t, steps); };
   const auto start = std::chrono::steady_clock::now();
   ff::SolverStats stats;
   try {
@@ -232,6 +184,7 @@ int run(const RunArgs& a) {
       warnings.check(y, t);
     });
   } catch (const ff::SolverError&) {
+    progress.finish();
     // the writer's destructor closes the file: it keeps every row, under a name that says so
     if (csv.rows() > 0)
       std::cerr << "kept " << csv.rows() << (csv.rows() == 1 ? " row" : " rows")
@@ -239,11 +192,11 @@ int run(const RunArgs& a) {
                 << (csv.writing_path() != path ? " (" + path + " is left as it was)" : "") << "\n";
     throw;
   }
+  progress.finish();
   csv.commit();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "wrote " << path << " (" << csv.rows() << " rows, " << names.size() + 1
-            << " columns)\n";
+  std::cout << "wrote " << path << " (" << csv.rows() << " rows, " << n_columns << " columns)\n";
   std::cout << stats.to_text() << "\n";
   std::cout << "wall time " << std::setprecision(4) << wall << " s (assembly excluded)\n";
   return kDone;
@@ -266,10 +219,10 @@ int solve_static(const StaticArgs& a) {
       a.time.empty() ? 0.0 : number_option("--time", a.time, "a finite number of seconds", finite);
   Built b = build(a.model, a.sets);
   // the columns of `run`: one row at t = time
-  std::unique_ptr<ff::CsvWriter> csv;
+  std::unique_ptr<ff::ResultWriter> csv;
   if (!a.out.empty()) {
-    auto [names, columns] = select_outputs(b.dae, a.vars);
-    csv = std::make_unique<ff::CsvWriter>(a.out, names, columns);
+    ff::OutputSelection sel = ff::select_outputs(b.dae, a.vars, "--vars");
+    csv = ff::open_results(a.out, sel.names, std::move(sel.variables));
   } else if (!a.vars.empty()) {
     throw ff::ParameterError("--vars selects the columns of --out FILE.csv; give --out too");
   }
@@ -360,7 +313,8 @@ int reference(const ReferenceArgs& a) {
   std::cout << ref.describe() << std::endl;
   std::vector<int> columns(ref.names().size());
   for (std::size_t k = 0; k < columns.size(); ++k) columns[k] = static_cast<int>(k);
-  ff::CsvWriter csv(path, ref.names(), columns);
+  const auto out = ff::open_results(path, ref.names(), columns);
+  ff::ResultWriter& csv = *out;
   std::vector<double> row(columns.size());
   for (double t : times) {
     ref.evaluate(t, row.data());
@@ -427,7 +381,7 @@ void plot_thesis(const std::string& dir) {
 int main(int argc, char** argv) {
   CLI::App app{"flexframe: equation-based multibody models with flexible beams"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "flexframe " FLEXFRAME_VERSION);
+  app.set_version_flag("--version", "flexframe " FLEXFRAME_VERSION_STRING);
 
   app.add_subcommand("list", "list the registered models");
 
@@ -456,6 +410,8 @@ int main(int argc, char** argv) {
                       "removes the highest modes within a step");
   run_cmd->add_option("--set", ra.sets, "parameter NAME=VALUE (see `flexframe params MODEL`)");
   run_cmd->add_option("--max-steps", ra.max_steps, "steps allowed in the whole run (1000000)");
+  run_cmd->add_flag("--quiet", ra.quiet,
+                    "no progress line (shown on a terminal for runs longer than a second)");
   run_cmd->add_option("--max-rows", ra.max_rows, "output rows allowed (10000000)");
   run_cmd->add_flag(
       "--no-reduce", ra.no_reduce,
@@ -465,8 +421,9 @@ int main(int argc, char** argv) {
                       "record only variables matching these patterns ('*' wildcard), e.g. "
                       "'rev.*' 'body.frame_a.r_0[*]'");
   run_cmd->add_option("--out", ra.out,
-                      "CSV file (default MODEL.csv); written as FILE.incomplete.csv until the "
-                      "run ends");
+                      "result file (default MODEL.csv): .mat writes MAT v4 as Dymola and "
+                      "OpenModelica do, any other name CSV; written as FILE.incomplete.csv "
+                      "(.mat) until the run ends");
 
   std::vector<std::string> sets;
   auto* structure_cmd =
@@ -545,7 +502,8 @@ int main(int argc, char** argv) {
   reference_cmd->add_option("--set", rfa.sets, "parameter NAME=VALUE");
   reference_cmd->add_option("--t-end", rfa.t_end, "end time [s]");
   reference_cmd->add_option("--dt-out", rfa.dt_out, "output interval [s]");
-  reference_cmd->add_option("--out", rfa.out, "CSV file (default MODEL.reference.csv)");
+  reference_cmd->add_option("--out", rfa.out,
+                            "result file, CSV or .mat (default MODEL.reference.csv)");
 
   FeArgs fea;
   auto* fe_cmd = app.add_subcommand(

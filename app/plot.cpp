@@ -10,7 +10,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "core/csv_writer.hpp"
+#include "flexframe/core/results.hpp"
 
 namespace flexframe {
 

@@ -3,9 +3,9 @@
 //   ./build/bench/flexframe_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
-#include "core/assembler.hpp"
+#include "flexframe/core/assembler.hpp"
+#include "flexframe/solver/ida_solver.hpp"
 #include "models/registry.hpp"
-#include "solver/ida_solver.hpp"
 
 namespace flexframe {
 namespace {

@@ -1,13 +1,13 @@
-#include "components/dyn_beam.hpp"
+#include "flexframe/components/dyn_beam.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 
-#include "components/modal.hpp"
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/components/modal.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 

@@ -1,4 +1,4 @@
-#include "components/fe_body.hpp"
+#include "flexframe/components/fe_body.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCholesky>
@@ -12,8 +12,8 @@
 #include <sstream>
 #include <unsupported/Eigen/SparseExtra>
 
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 

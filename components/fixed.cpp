@@ -1,4 +1,4 @@
-#include "components/fixed.hpp"
+#include "flexframe/components/fixed.hpp"
 
 namespace flexframe {
 

@@ -1,4 +1,4 @@
-#include "components/fixed_translation.hpp"
+#include "flexframe/components/fixed_translation.hpp"
 
 namespace flexframe {
 

@@ -1,11 +1,11 @@
-#include "components/flexible_body.hpp"
+#include "flexframe/components/flexible_body.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 
-#include "core/errors.hpp"
+#include "flexframe/core/errors.hpp"
 
 namespace flexframe {
 

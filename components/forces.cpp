@@ -1,4 +1,4 @@
-#include "components/forces.hpp"
+#include "flexframe/components/forces.hpp"
 
 namespace flexframe {
 

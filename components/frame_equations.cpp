@@ -1,4 +1,4 @@
-#include "components/frame_equations.hpp"
+#include "flexframe/components/frame_equations.hpp"
 
 #include <Eigen/Eigenvalues>
 

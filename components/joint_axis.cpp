@@ -1,4 +1,4 @@
-#include "components/joint_axis.hpp"
+#include "flexframe/components/joint_axis.hpp"
 
 namespace flexframe {
 

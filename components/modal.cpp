@@ -1,4 +1,4 @@
-#include "components/modal.hpp"
+#include "flexframe/components/modal.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -7,8 +7,8 @@
 #include <iomanip>
 #include <sstream>
 
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 

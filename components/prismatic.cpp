@@ -1,4 +1,4 @@
-#include "components/prismatic.hpp"
+#include "flexframe/components/prismatic.hpp"
 
 namespace flexframe {
 

@@ -1,4 +1,4 @@
-#include "components/revolute.hpp"
+#include "flexframe/components/revolute.hpp"
 
 namespace flexframe {
 

@@ -1,4 +1,4 @@
-#include "components/rigid_body.hpp"
+#include "flexframe/components/rigid_body.hpp"
 
 namespace flexframe {
 

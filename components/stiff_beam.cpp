@@ -1,10 +1,10 @@
-#include "components/stiff_beam.hpp"
+#include "flexframe/components/stiff_beam.hpp"
 
 #include <Eigen/SparseCholesky>
 #include <cmath>
 
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 

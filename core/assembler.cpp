@@ -1,4 +1,4 @@
-#include "core/assembler.hpp"
+#include "flexframe/core/assembler.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -9,11 +9,11 @@
 #include <tuple>
 #include <unordered_map>
 
-#include "core/assembler_internal.hpp"
-#include "core/errors.hpp"
-#include "core/graph.hpp"
-#include "core/loop_cut.hpp"
-#include "core/text.hpp"
+#include "assembler_internal.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/graph.hpp"
+#include "flexframe/core/loop_cut.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 
@@ -267,7 +267,7 @@ Assembler::Topology Assembler::topology(Model& model, StructureReport& report) {
   if (!unconnected.empty())
     throw ModelError(
         join(unconnected, ", ") + ": frame" + (unconnected.size() > 1 ? "s are" : " is") +
-        " not connected; connect it (only World, RigidBody and BodyShape frames may stay open)");
+        " not connected; connect it (only the frames of World, bodies and beams may stay open)");
 
   std::vector<int>& node_of = t.node_of;
   std::vector<std::vector<int>>& node_frames = t.node_frames;

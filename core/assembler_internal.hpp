@@ -8,7 +8,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/assembler.hpp"
+#include "flexframe/core/assembler.hpp"
 
 namespace flexframe {
 

@@ -1,9 +1,9 @@
-#include "core/component.hpp"
+#include "flexframe/core/component.hpp"
 
 #include <cmath>
 #include <sstream>
 
-#include "core/errors.hpp"
+#include "flexframe/core/errors.hpp"
 
 namespace flexframe {
 

@@ -1,10 +1,10 @@
-#include "core/dae.hpp"
+#include "flexframe/core/dae.hpp"
 
 #include <algorithm>
 #include <map>
 #include <sstream>
 
-#include "core/errors.hpp"
+#include "flexframe/core/errors.hpp"
 
 namespace flexframe {
 

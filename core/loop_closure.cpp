@@ -2,7 +2,8 @@
 // reducing their index with dummy derivatives.
 //
 // spanning_forest leaves every closed loop's last link out of the forest (its cut). Here:
-//  1. The cut frame moves to a node of its own; a LoopCut (core/loop_cut.hpp) joins that node to
+//  1. The cut frame moves to a node of its own; a LoopCut (flexframe/core/loop_cut.hpp) joins that
+//  node to
 //     the node the tree determines, stating the six closure constraints at position, velocity
 //     and acceleration level.
 //  2. The position kinematics of the opened tree (every equation block at EqLevel::kPosition:
@@ -28,10 +29,10 @@
 #include <cmath>
 #include <sstream>
 
-#include "core/assembler_internal.hpp"
-#include "core/errors.hpp"
-#include "core/loop_cut.hpp"
-#include "core/text.hpp"
+#include "assembler_internal.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/loop_cut.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 

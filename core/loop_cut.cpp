@@ -1,8 +1,8 @@
-#include "core/loop_cut.hpp"
+#include "flexframe/core/loop_cut.hpp"
 
 #include <cmath>
 
-#include "core/text.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 

@@ -1,4 +1,4 @@
-#include "core/math.hpp"
+#include "flexframe/core/math.hpp"
 
 namespace flexframe {
 

@@ -1,4 +1,4 @@
-#include "core/model.hpp"
+#include "flexframe/core/model.hpp"
 
 #include <cctype>
 

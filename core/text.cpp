@@ -1,4 +1,4 @@
-#include "core/text.hpp"
+#include "flexframe/core/text.hpp"
 
 #include <cerrno>
 #include <charconv>

@@ -1,10 +1,10 @@
-#include "core/time_function.hpp"
+#include "flexframe/core/time_function.hpp"
 
 #include <cmath>
 #include <sstream>
 
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 

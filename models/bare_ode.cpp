@@ -1,7 +1,7 @@
 #include "models/bare_ode.hpp"
 
-#include "components/flexible_body.hpp"
-#include "core/errors.hpp"
+#include "flexframe/components/flexible_body.hpp"
+#include "flexframe/core/errors.hpp"
 #include "models/modal_reference.hpp"
 
 namespace flexframe {

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "components/beam/invariants.hpp"
-#include "core/component.hpp"
-#include "core/dae.hpp"
-#include "core/model.hpp"
+#include "flexframe/components/beam/invariants.hpp"
+#include "flexframe/core/component.hpp"
+#include "flexframe/core/dae.hpp"
+#include "flexframe/core/model.hpp"
 
 namespace flexframe {
 

@@ -3,8 +3,8 @@
 //
 // Closed form: r_0(t) = r0 + v0·t + ½·g·t²; angular momentum about the centre of mass, resolved
 // in world, R_WF·I·w, is constant, and so is the rotational kinetic energy ½·wᵀ·I·w.
-#include "components/fixed.hpp"
-#include "components/rigid_body.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/rigid_body.hpp"
 #include "models/registry.hpp"
 
 namespace flexframe {

@@ -9,9 +9,9 @@
 #include <sstream>
 #include <tuple>
 
-#include "components/flexible_body.hpp"
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/components/flexible_body.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 

@@ -11,7 +11,7 @@
 // chosen values of their variables (the residual is the only public view of their time functions).
 //
 // Equations. With frame_a's angular velocity and acceleration zero (a clamp or a prismatic keeps
-// the orientation T_a), the elastic equations of components/flexible_body.hpp reduce to
+// the orientation T_a), the elastic equations of flexframe/components/flexible_body.hpp reduce to
 //   m_ff·q̈ + C·q̇ + K·q = Q_b − S̄ᵀ·α,   α = T_a·(a_0,a − g),
 // with Q_b frame_b's load resolved in frame_a on the dofs u_b and theta_b (to first order in the
 // tip rotation: T_rel ≈ I, H ≈ I). The inertial terms in ω and ż vanish, so with the thesis's
@@ -31,8 +31,8 @@
 #include <string>
 #include <vector>
 
-#include "core/dae.hpp"
-#include "core/model.hpp"
+#include "flexframe/core/dae.hpp"
+#include "flexframe/core/model.hpp"
 
 namespace flexframe {
 

@@ -2,9 +2,9 @@
 // about the world z axis, released from rest at rev.phi = phi0.
 //
 // Exact period: T = 4·sqrt(L/g)·K(sin(phi0/2)), K the complete elliptic integral of the first kind.
-#include "components/fixed.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
 #include "models/registry.hpp"
 
 namespace flexframe {

@@ -4,10 +4,10 @@
 // the model the benchmarks scale.
 #include <cmath>
 
-#include "components/fixed.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
-#include "core/errors.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
+#include "flexframe/core/errors.hpp"
 #include "models/registry.hpp"
 
 namespace flexframe {

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <set>
 
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 

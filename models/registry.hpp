@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "components/dyn_beam.hpp"
-#include "core/model.hpp"
-#include "solver/ida_solver.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/core/model.hpp"
+#include "flexframe/solver/ida_solver.hpp"
 
 namespace flexframe {
 
@@ -98,7 +98,8 @@ struct ModelSpec {
 SolverOptions rigid_model_defaults(double t_end, double dt_out);
 
 /// The modal-beam parameters of every beam model: `modes` (0: the full FE beam; n; or `auto`),
-/// `f_max` [Hz], `quasi_static` and `mode_tol` (components/dyn_beam.hpp, components/modal.hpp).
+/// `f_max` [Hz], `quasi_static` and `mode_tol` (flexframe/components/dyn_beam.hpp,
+/// flexframe/components/modal.hpp).
 std::vector<ParamSpec> modal_param_specs();
 /// Those parameters' values, checked together: f_max only with modes = 0, a mode_tol other than
 /// its default only with modes = auto. `modes` is DynBeam::kAutoModes (−1) for auto.

@@ -1,9 +1,9 @@
 // models/sliding_mass.cpp — SlidingMass: a prismatic joint along world x with prescribed motion
 // s(t) = A·sin(2π·f·t) carrying a mass. The drive force slider.f = m·s̈(t), and the world's cut
 // force world.frame_b.f[1] = −m·s̈(t) (gravity acts along y, across the slide).
-#include "components/fixed.hpp"
-#include "components/prismatic.hpp"
-#include "components/rigid_body.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/prismatic.hpp"
+#include "flexframe/components/rigid_body.hpp"
 #include "models/registry.hpp"
 
 namespace flexframe {

@@ -11,9 +11,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/revolute.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/revolute.hpp"
 #include "models/registry.hpp"
 
 namespace flexframe {

@@ -3,10 +3,10 @@
 // stage 3): the tip follows the load at every instant, u_y = F(t)·L³/(3·E·I) on a clamp.
 #include <cmath>
 
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "components/revolute.hpp"
-#include "components/stiff_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/stiff_beam.hpp"
 #include "models/registry.hpp"
 
 namespace flexframe {

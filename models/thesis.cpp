@@ -6,13 +6,13 @@
 #include <cmath>
 #include <functional>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "components/prismatic.hpp"
-#include "components/rigid_body.hpp"
-#include "core/errors.hpp"
-#include "core/text.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/prismatic.hpp"
+#include "flexframe/components/rigid_body.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 #include "models/registry.hpp"
 
 namespace flexframe {

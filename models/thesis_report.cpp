@@ -7,11 +7,11 @@
 #include <iomanip>
 #include <sstream>
 
-#include "core/assembler.hpp"
-#include "core/csv_writer.hpp"
+#include "flexframe/core/assembler.hpp"
+#include "flexframe/core/results.hpp"
+#include "flexframe/solver/ida_solver.hpp"
 #include "models/registry.hpp"
 #include "models/thesis_reference.hpp"
-#include "solver/ida_solver.hpp"
 
 namespace flexframe {
 

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "core/errors.hpp"
-#include "solver/fixed_step.hpp"
-#include "solver/newton.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/solver/fixed_step.hpp"
+#include "newton.hpp"
 
 namespace flexframe::detail {
 namespace {

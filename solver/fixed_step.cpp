@@ -1,11 +1,11 @@
-#include "solver/fixed_step.hpp"
+#include "flexframe/solver/fixed_step.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "core/errors.hpp"
-#include "solver/newton.hpp"
+#include "flexframe/core/errors.hpp"
+#include "newton.hpp"
 
 namespace flexframe::detail {
 
@@ -128,6 +128,7 @@ SolverStats simulate_fixed_step(const Dae& dae, const SolverOptions& o, const Ou
     }
     output(t_out, y.data(), yp.data());
     ++stats.outputs;
+    if (o.progress) o.progress(t_out, steps);
     if (t_out >= o.t_end) break;
   }
   stats.steps = steps;

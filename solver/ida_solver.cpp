@@ -1,4 +1,4 @@
-#include "solver/ida_solver.hpp"
+#include "flexframe/solver/ida_solver.hpp"
 
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
@@ -11,12 +11,12 @@
 #include <numeric>
 #include <sstream>
 
-#include "core/errors.hpp"
-#include "core/text.hpp"
-#include "solver/fixed_step.hpp"
-#include "solver/klu.hpp"
-#include "solver/newton.hpp"
-#include "solver/sundials_handles.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
+#include "flexframe/solver/fixed_step.hpp"
+#include "klu.hpp"
+#include "newton.hpp"
+#include "sundials_handles.hpp"
 
 namespace flexframe {
 
@@ -428,6 +428,11 @@ SolverStats simulate_ida(const Dae& dae, const SolverOptions& o, const OutputFn&
       output(t_ret, y_out.data(), yp_out.data());
     }
     ++stats.outputs;
+    if (o.progress) {
+      SolverStats now = done;
+      add_counters(now);
+      o.progress(t_ret, now.steps);
+    }
     if (t_out >= o.t_end) break;
   }
   const int outputs = stats.outputs;

@@ -1,4 +1,4 @@
-#include "solver/klu.hpp"
+#include "klu.hpp"
 
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_sparse.h>

@@ -1,4 +1,4 @@
-#include "solver/linear_modes.hpp"
+#include "flexframe/solver/linear_modes.hpp"
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>

@@ -1,4 +1,4 @@
-#include "solver/newton.hpp"
+#include "newton.hpp"
 
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_klu.h>
@@ -8,11 +8,11 @@
 #include <numeric>
 #include <sstream>
 
-#include "core/errors.hpp"
-#include "core/text.hpp"
-#include "solver/ida_solver.hpp"
-#include "solver/klu.hpp"
-#include "solver/sundials_handles.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
+#include "flexframe/solver/ida_solver.hpp"
+#include "klu.hpp"
+#include "sundials_handles.hpp"
 
 namespace flexframe {
 namespace detail {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/dae.hpp"
+#include "flexframe/core/dae.hpp"
 
 namespace flexframe::detail {
 

@@ -12,8 +12,8 @@
 #include <memory>
 #include <type_traits>
 
-#include "core/dae.hpp"
-#include "core/errors.hpp"
+#include "flexframe/core/dae.hpp"
+#include "flexframe/core/errors.hpp"
 
 namespace flexframe::detail {
 

@@ -31,6 +31,7 @@ flexframe_test(components modal_beam)
 flexframe_test(components fe_body)
 flexframe_test(components geometric_stiffness)
 flexframe_test(components stiff_beam)
+flexframe_test(components fixed_rotation)
 flexframe_test(models reduction)
 flexframe_test(models pendulum)
 flexframe_test(models default_tolerance)
@@ -52,16 +53,49 @@ flexframe_test(models spin_up)
 flexframe_test(models energy)
 flexframe_test(models fixed_step)
 flexframe_test(models loops)
+flexframe_test(models modal_reference)
+
+# the README's example, built in the tree (the package test below builds it against the install)
+add_executable(example_pendulum ${PROJECT_SOURCE_DIR}/examples/pendulum.cpp)
+target_link_libraries(example_pendulum PRIVATE flexframe::components flexframe::solver)
+add_test(NAME ReadmeExampleRuns COMMAND example_pendulum)
+set_tests_properties(ReadmeExampleRuns PROPERTIES LABELS app PASS_REGULAR_EXPRESSION "^0 0.5\n")
+
+# The package as a user meets it: install this build into a fresh prefix, then configure, build
+# and run examples/ against that prefix alone (find_package(flexframe), no source tree). A
+# sanitizer build passes its flags on, since the installed libraries carry its instrumentation.
+if(FLEXFRAME_SANITIZE)
+  set(example_flags "-fsanitize=address,undefined -fno-sanitize-recover=all")
+else()
+  set(example_flags "")
+endif()
+add_test(NAME ExampleProjectBuildsAgainstTheInstalledPackage
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package/example_project.sh ${CMAKE_COMMAND}
+          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/examples
+          ${CMAKE_CURRENT_BINARY_DIR}/package-test "${example_flags}")
+set_tests_properties(ExampleProjectBuildsAgainstTheInstalledPackage PROPERTIES LABELS package
+  TIMEOUT 600 PASS_REGULAR_EXPRESSION "example project: all checks passed")
+
+if(NOT FLEXFRAME_BUILD_CLI)
+  message(STATUS "flexframe: FLEXFRAME_BUILD_CLI is OFF, so the command-line tests are not built")
+  return()
+endif()
 foreach(name cli bad_input random_inputs validity_cli method_cli bench_cli fe_cli)
   flexframe_test(app ${name})
   target_compile_definitions(${name}_test PRIVATE FLEXFRAME_EXE="$<TARGET_FILE:flexframe>")
   add_dependencies(${name}_test flexframe)
 endforeach()
 target_compile_definitions(fe_cli_test PRIVATE FLEXFRAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# MAT v4 results read by an independent reader, scipy.io.loadmat. Debian's python3-scipy belongs
+# to Debian's /usr/bin/python3; a python3 earlier in PATH (pyenv's, a venv's) may lack it.
+find_program(FLEXFRAME_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME MatResultsReadByScipyEqualTheCsv
+  COMMAND ${FLEXFRAME_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/app/mat_results.py
+          $<TARGET_FILE:flexframe> ${CMAKE_CURRENT_BINARY_DIR}/mat-results)
+set_tests_properties(MatResultsReadByScipyEqualTheCsv PROPERTIES LABELS app
+  PASS_REGULAR_EXPRESSION "mat results: all checks passed")
 target_compile_definitions(random_inputs_test
   PRIVATE FLEXFRAME_RANDOM_INPUTS="${CMAKE_CURRENT_SOURCE_DIR}/app/data/random_inputs.txt")
-add_test(NAME ReadmeExampleRuns COMMAND example_pendulum)
-set_tests_properties(ReadmeExampleRuns PROPERTIES LABELS app PASS_REGULAR_EXPRESSION "^0 0.5\n")
 # The command of issue 6, item 9 under a 256 MB address-space limit: it needs about 80 MB now,
 # and a single dense N x N matrix at nelm 1000 (N = 6000) is 288 MB, so any return of quadratic
 # memory fails with bad_alloc (the dense invariants needed 6.2 GB; they failed from nelm 300).
@@ -73,4 +107,3 @@ add_test(NAME StructureAtNelm1000FitsIn256MB
           sh $<TARGET_FILE:flexframe>)
 set_tests_properties(StructureAtNelm1000FitsIn256MB PROPERTIES LABELS "app;memory-limit"
   PASS_REGULAR_EXPRESSION "unknowns:  12119")
-flexframe_test(models modal_reference)

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "core/assembler.hpp"
+#include "flexframe/core/assembler.hpp"
+#include "flexframe/solver/ida_solver.hpp"
 #include "models/registry.hpp"
-#include "solver/ida_solver.hpp"
 
 namespace flexframe::test {
 

@@ -1,10 +1,10 @@
-#include "components/beam/cross_section.hpp"
+#include "flexframe/components/beam/cross_section.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "core/errors.hpp"
+#include "flexframe/core/errors.hpp"
 
 namespace flexframe {
 

@@ -1,10 +1,10 @@
-#include "components/beam/invariants.hpp"
+#include "flexframe/components/beam/invariants.hpp"
 
 #include <cmath>
 #include <sstream>
 #include <vector>
 
-#include "core/errors.hpp"
+#include "flexframe/core/errors.hpp"
 
 namespace flexframe {
 

@@ -11,15 +11,15 @@
 #include <fstream>
 #include <thread>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/prismatic.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
-#include "components/stiff_beam.hpp"
-#include "core/assembler.hpp"
-#include "core/csv_writer.hpp"
-#include "core/errors.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/prismatic.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
+#include "flexframe/components/stiff_beam.hpp"
+#include "flexframe/core/assembler.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/results.hpp"
 #include "tests/app/cli_support.hpp"
 #include "tests/support.hpp"
 

@@ -11,7 +11,7 @@
 #include <fstream>
 #include <map>
 
-#include "core/csv_writer.hpp"
+#include "flexframe/core/results.hpp"
 #include "tests/app/cli_support.hpp"
 
 namespace flexframe {

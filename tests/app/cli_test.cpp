@@ -8,7 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/csv_writer.hpp"
+#include "flexframe/core/results.hpp"
+#include "flexframe/version.hpp"
 #include "tests/app/cli_support.hpp"
 #include "tests/support.hpp"
 
@@ -48,6 +49,17 @@ std::map<std::string, std::vector<double>> read_csv(const std::string& path,
 }
 
 const char* kTight = " --set phi0=60 --t-end 5 --rtol 1e-10 --atol 1e-12 --dt-out 1e-3";
+
+TEST(Cli, VersionIsTheLibrarysVersion) {
+  // the project's version, from CMake, through <flexframe/version.hpp> into both
+  const Output o = flexframe("--version");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.out, std::string("flexframe ") + FLEXFRAME_VERSION_STRING + "\n");
+  EXPECT_EQ(std::string(FLEXFRAME_VERSION_STRING), std::to_string(FLEXFRAME_VERSION_MAJOR) + "." +
+                                                       std::to_string(FLEXFRAME_VERSION_MINOR) +
+                                                       "." +
+                                                       std::to_string(FLEXFRAME_VERSION_PATCH));
+}
 
 TEST(Cli, RunPendulumGivesTheEllipticPeriod) {
   const std::string csv = ::testing::TempDir() + "cli_pendulum.csv";
@@ -270,6 +282,56 @@ TEST(Cli, ThesisPrintsTheTablesAndDrawsTheFigures) {
                            HasSubstr("Table 6"), HasSubstr("12 SVG figures")));
   EXPECT_THAT(slurp(dir + "/fig10_ForceXZTorqueXZ_translation.svg"), HasSubstr("<svg"));
   EXPECT_THAT(slurp(dir + "/ForceYGTorqueY.csv"), HasSubstr("beam.u_b[2]"));
+}
+
+/// `flexframe <args>` with stdout and stderr on a pseudo-terminal (util-linux `script`), as a
+/// user at a terminal sees them: everything the program printed, in order.
+std::string on_a_terminal(const std::string& args) {
+  const std::string out = test::scratch(".tty");
+  const std::string cmd =
+      "script -qec '" + std::string(FLEXFRAME_EXE) + " " + args + "' /dev/null > " + out + " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  return test::slurp(out);
+}
+
+// FreeBeam is undamped, and its full beam's axial modes make a 0.4 s run take about two seconds
+constexpr const char* kSlowRun = "run FreeBeam --t-end 0.4 --out /dev/null";
+
+TEST(CliProgress, ALongRunOnATerminalShowsTimeStepsAndEtaAndQuietTurnsItOff) {
+  const std::string seen = on_a_terminal(kSlowRun);
+  ASSERT_THAT(seen, HasSubstr("wall time"));  // the run finished
+  const std::size_t wall = seen.find("wall time ");
+  ASSERT_GT(std::stod(seen.substr(wall + 10)), 1.0) << "the run must take over a second";
+  EXPECT_THAT(seen, AllOf(HasSubstr("\r\033[Kt = "), HasSubstr(" s of 0.4 s ("),
+                          HasSubstr(" steps, "), HasSubstr("ETA ")));
+  EXPECT_THAT(seen, HasSubstr("\r\033[K"));  // and the line is cleared before the summary
+  const std::string quiet = on_a_terminal(std::string(kSlowRun) + " --quiet");
+  EXPECT_THAT(quiet, HasSubstr("wall time"));
+  EXPECT_THAT(quiet, Not(HasSubstr("ETA")));
+}
+
+TEST(CliProgress, NoProgressWhenStderrIsNotATerminal) {
+  const Output o = flexframe(kSlowRun);
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_THAT(o.err, Not(HasSubstr("ETA")));
+}
+
+TEST(CliWarnings, AnUndampedBeamWarnsOnceAndNamesTheRemediesThisModelOffers) {
+  const Output o = flexframe("run FreeBeam --t-end 0.001 --out /dev/null");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const std::string w = "warning: beam has no damping";
+  ASSERT_THAT(o.err, HasSubstr(w));
+  EXPECT_EQ(o.err.find(w), o.err.rfind(w));  // once
+  EXPECT_THAT(o.err, AllOf(HasSubstr("--set modes=4"), HasSubstr("--set quasi_static=1"),
+                           HasSubstr("--method genalpha")));
+  // a damped beam does not warn, nor does generalized-α (rho_inf < 1 damps the highest modes)
+  for (const char* quiet : {"run ForceXZTorqueXZ --t-end 0.001 --out /dev/null",
+                            "run FreeBeam --t-end 0.001 --method genalpha --dt 1e-5 "
+                            "--out /dev/null"}) {
+    const Output q = flexframe(quiet);
+    ASSERT_EQ(q.status, 0) << q.err;
+    EXPECT_THAT(q.err, Not(HasSubstr("no damping"))) << quiet;
+  }
 }
 
 }  // namespace

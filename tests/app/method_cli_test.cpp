@@ -8,7 +8,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "core/csv_writer.hpp"
+#include "flexframe/core/results.hpp"
 #include "tests/app/cli_support.hpp"
 
 namespace flexframe {

@@ -4,10 +4,10 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "core/errors.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/core/errors.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

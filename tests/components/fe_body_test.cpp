@@ -1,6 +1,6 @@
-// The FE body (components/fe_body.hpp): a DynBeam's own element matrices through Matrix Market
-// files and back, the invariants computed from them, the same motion, and the file errors.
-#include "components/fe_body.hpp"
+// The FE body (flexframe/components/fe_body.hpp): a DynBeam's own element matrices through Matrix
+// Market files and back, the invariants computed from them, the same motion, and the file errors.
+#include "flexframe/components/fe_body.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,11 +11,11 @@
 #include <fstream>
 #include <map>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "components/prismatic.hpp"
-#include "core/assembler.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/prismatic.hpp"
+#include "flexframe/core/assembler.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

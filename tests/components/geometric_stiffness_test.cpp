@@ -1,16 +1,16 @@
-// Geometric stiffness of the beam's axial force (components/beam/invariants.hpp): the slopes
-// against the shape functions, one element against the classic consistent matrix, the whole beam
-// against closed-form energies of polynomial deflections, the FlexibleData checks, and the
+// Geometric stiffness of the beam's axial force (flexframe/components/beam/invariants.hpp): the
+// slopes against the shape functions, one element against the classic consistent matrix, the whole
+// beam against closed-form energies of polynomial deflections, the FlexibleData checks, and the
 // tip-load path N_b in a beam-column against its closed form.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "core/assembler.hpp"
-#include "core/errors.hpp"
-#include "solver/ida_solver.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/core/assembler.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/solver/ida_solver.hpp"
 
 namespace flexframe {
 namespace {

@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/fixed_translation.hpp"
-#include "components/prismatic.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/fixed_translation.hpp"
+#include "flexframe/components/prismatic.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
 
 namespace flexframe {
 namespace {

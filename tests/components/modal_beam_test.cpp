@@ -1,6 +1,6 @@
-// The modal DynBeam (components/modal.hpp): Craig–Bampton with frame_b's six static modes and n
-// normal modes with frame_b held. Checked against the full FE beam it reduces: statics exactly,
-// frequencies from above (Rayleigh–Ritz), the tip history under the thesis's step load.
+// The modal DynBeam (flexframe/components/modal.hpp): Craig–Bampton with frame_b's six static modes
+// and n normal modes with frame_b held. Checked against the full FE beam it reduces: statics
+// exactly, frequencies from above (Rayleigh–Ritz), the tip history under the thesis's step load.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "components/dyn_beam.hpp"
-#include "components/modal.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/modal.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

@@ -2,11 +2,11 @@
 // only there.
 #include <gtest/gtest.h>
 
-#include "components/fixed_translation.hpp"
-#include "components/forces.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
-#include "core/errors.hpp"
+#include "flexframe/components/fixed_translation.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
+#include "flexframe/core/errors.hpp"
 
 namespace flexframe {
 namespace {

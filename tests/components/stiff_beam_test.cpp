@@ -1,15 +1,15 @@
 // StiffBeam: the massless beam condensed onto frame_b — exact tip statics, a tip mass swinging
 // at sqrt(3EI/(m·L³)); with loads alone at frame_b, the massless form: the tip follows the load
 // at every instant, its rates from the differentiated equations.
-#include "components/stiff_beam.hpp"
+#include "flexframe/components/stiff_beam.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

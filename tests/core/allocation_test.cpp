@@ -9,6 +9,11 @@
 #include <cstdlib>
 #include <new>
 
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/fixed_rotation.hpp"
+#include "flexframe/components/fixed_translation.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
 #include "tests/support.hpp"
 
 namespace {
@@ -78,6 +83,30 @@ TEST_P(AllocationFree, ResidualAndJacobian) {
   for (int k = 0; k < 10; ++k) {
     a.dae.residual(0.1 * k, y.data(), yp.data(), r.data(), ws);
     a.dae.jacobian(0.1 * k, 100.0, y.data(), yp.data(), values.data(), ws);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(AllocationFreeComponents, FixedRotationAndFixedTranslation) {
+  // no named model holds them: a pendulum with both between its hinge and its body
+  Model m;
+  auto& world = m.add<World>("world");
+  auto& hinge = m.add<Revolute>("hinge");
+  auto& offset = m.add<FixedTranslation>("offset", FixedTranslation::Params{Vec3d(0.3, 0, 0)});
+  auto& turn =
+      m.add<FixedRotation>("turn", FixedRotation::Params{Vec3d(0, -0.2, 0.1), Vec3d(1, 1, 0), 0.6});
+  auto& body = m.add<RigidBody>("body", RigidBody::Params{});
+  m.connect(world.frame_b, hinge.frame_a);
+  m.connect(hinge.frame_b, offset.frame_a);
+  m.connect(offset.frame_b, turn.frame_a);
+  m.connect(turn.frame_b, body.frame_a);
+  const Dae dae = assemble(m);
+  auto ws = dae.make_workspace();
+  std::vector<double> y = dae.start(), yp(dae.size(), 0.1), r(dae.size()), values(dae.nnz());
+  const long before = g_allocations.load();
+  for (int k = 0; k < 10; ++k) {
+    dae.residual(0.1 * k, y.data(), yp.data(), r.data(), ws);
+    dae.jacobian(0.1 * k, 100.0, y.data(), yp.data(), values.data(), ws);
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
 }

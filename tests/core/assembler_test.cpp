@@ -1,14 +1,14 @@
 // The assembler: refusals with messages that name what is wrong, and the structure report.
-#include "core/assembler.hpp"
+#include "flexframe/core/assembler.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "components/fixed.hpp"
-#include "components/fixed_translation.hpp"
-#include "components/forces.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/fixed_translation.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

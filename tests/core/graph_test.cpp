@@ -1,4 +1,4 @@
-#include "core/graph.hpp"
+#include "flexframe/core/graph.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,11 +2,13 @@
 // whole matrix (so a missing pattern entry fails too), at perturbed, non-consistent states.
 #include <gtest/gtest.h>
 
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "components/prismatic.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/fixed_rotation.hpp"
+#include "flexframe/components/fixed_translation.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/prismatic.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {
@@ -60,10 +62,16 @@ TEST(Jacobian, EveryComponentKindMatchesCentralDifferences) {
       "spin", WorldTorque::Params{{TimeFunction(), TimeFunction::constant(0.2), TimeFunction()}});
   auto& shove = m.add<FrameForce>(
       "shove", FrameForce::Params{{TimeFunction::constant(0.4), TimeFunction(), TimeFunction()}});
+  // rigid offsets between them: a translation, and a rotation about a skew axis
+  auto& offset = m.add<FixedTranslation>("offset", FixedTranslation::Params{Vec3d(0.1, 0, 0.2)});
+  auto& turn = m.add<FixedRotation>(
+      "turn", FixedRotation::Params{Vec3d(0.05, 0.1, -0.2), Vec3d(1, -2, 0.5), 0.8});
   m.connect(world.frame_b, slider.frame_a);
-  m.connect(slider.frame_b, shape.frame_a);
+  m.connect(slider.frame_b, offset.frame_a);
+  m.connect(offset.frame_b, shape.frame_a);
   m.connect(shape.frame_b, hinge.frame_a);
-  m.connect(hinge.frame_b, body.frame_a);
+  m.connect(hinge.frame_b, turn.frame_a);
+  m.connect(turn.frame_b, body.frame_a);
   m.connect(body.frame_a, push.frame_b);
   m.connect(shape.frame_b, twist.frame_b);
   m.connect(body.frame_a, spin.frame_b);

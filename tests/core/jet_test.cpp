@@ -1,12 +1,12 @@
 // Forward-mode AD scalars: derivatives against closed forms, structure against by-hand sets.
-#include "core/jet.hpp"
+#include "flexframe/core/jet.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "core/math.hpp"
-#include "core/taylor.hpp"
+#include "flexframe/core/math.hpp"
+#include "flexframe/core/taylor.hpp"
 
 namespace flexframe {
 namespace {

@@ -1,5 +1,5 @@
 // Rotations: conventions (T maps world into frame), quaternions and their kinematics.
-#include "core/math.hpp"
+#include "flexframe/core/math.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,12 +2,12 @@
 // balance they must obey: an undamped, unloaded scene whose beams' frame_b connections move.
 #include <gtest/gtest.h>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
-#include "core/assembler.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
+#include "flexframe/core/assembler.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

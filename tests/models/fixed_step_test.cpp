@@ -11,12 +11,12 @@
 #include <iostream>
 #include <memory>
 
-#include "components/beam/invariants.hpp"
-#include "components/fixed.hpp"
-#include "components/prismatic.hpp"
-#include "components/rigid_body.hpp"
-#include "core/errors.hpp"
-#include "core/time_function.hpp"
+#include "flexframe/components/beam/invariants.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/prismatic.hpp"
+#include "flexframe/components/rigid_body.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/time_function.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

@@ -3,7 +3,7 @@
 // velocity terms of the floating frame of reference.
 #include <gtest/gtest.h>
 
-#include "components/dyn_beam.hpp"
+#include "flexframe/components/dyn_beam.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

@@ -7,18 +7,18 @@
 
 #include <cmath>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/fixed_translation.hpp"
-#include "components/forces.hpp"
-#include "components/prismatic.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
-#include "core/assembler.hpp"
-#include "core/errors.hpp"
-#include "core/loop_cut.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/fixed_translation.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/prismatic.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
+#include "flexframe/core/assembler.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/core/loop_cut.hpp"
+#include "flexframe/solver/linear_modes.hpp"
 #include "models/registry.hpp"
-#include "solver/linear_modes.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe::test {

@@ -7,11 +7,11 @@
 
 #include <cmath>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "components/prismatic.hpp"
-#include "core/errors.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/components/prismatic.hpp"
+#include "flexframe/core/errors.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

@@ -2,9 +2,9 @@
 // frame outputs, direction and ordering independence, and the static solve.
 #include <gtest/gtest.h>
 
-#include "components/fixed.hpp"
-#include "components/revolute.hpp"
-#include "components/rigid_body.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/revolute.hpp"
+#include "flexframe/components/rigid_body.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

@@ -1,12 +1,12 @@
-// The assembler's reduce stage (core/assembler.hpp): what it removes, and that the solvers'
-// smaller system is the same physical system as the full one, in motion with damping on and at
-// rest, with every removed equation holding exactly in the outputs.
+// The assembler's reduce stage (flexframe/core/assembler.hpp): what it removes, and that the
+// solvers' smaller system is the same physical system as the full one, in motion with damping on
+// and at rest, with every removed equation holding exactly in the outputs.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 
-#include "components/fixed.hpp"
+#include "flexframe/components/fixed.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

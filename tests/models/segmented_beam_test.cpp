@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "components/dyn_beam.hpp"
+#include "flexframe/components/dyn_beam.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

@@ -14,10 +14,10 @@
 
 #include <tuple>
 
-#include "components/dyn_beam.hpp"
-#include "components/fixed.hpp"
-#include "components/forces.hpp"
-#include "core/assembler.hpp"
+#include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
+#include "flexframe/core/assembler.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

@@ -6,8 +6,8 @@
 
 #include <algorithm>
 
-#include "core/errors.hpp"
-#include "solver/linear_modes.hpp"
+#include "flexframe/core/errors.hpp"
+#include "flexframe/solver/linear_modes.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {

@@ -1,0 +1,156 @@
+// flexframe/core/results.hpp — writing a run's results: CSV, or MAT v4 in the layout of Dymola and
+// OpenModelica result files (`dsres.mat`), chosen by the file's extension.
+//
+//   auto out = write_results(dae, "swing.mat", {"elbow.phi", "lower.frame_b.r_0[*]"});
+//   simulate(dae, options, out->output());
+//   out->commit();  // swing.incomplete.mat becomes swing.mat
+//
+// Nothing a run writes can destroy an earlier complete result. While the run goes on, rows go to
+// a file beside the target whose name marks it incomplete: `results.csv` is written as
+// `results.incomplete.csv`. commit() renames it into place when the run has ended. A writer
+// destroyed without commit() (the run failed or was interrupted) keeps the incomplete file when
+// it holds at least one row and removes it otherwise, so a run that fails during set-up leaves
+// the target and every other file as they were. Complete rows reach the disk at least once a
+// second of wall time, and the incomplete file is a valid file of its format at every such
+// moment. A target that exists and is not a regular file (/dev/stdout, a pipe) is written
+// directly.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace flexframe {
+
+class Dae;
+
+/// Splits one CSV line into fields, honouring RFC 4180 double quotes.
+std::vector<std::string> split_csv_line(const std::string& line);
+
+/// `dir/name.csv` -> `dir/name.incomplete.csv` (the suffix goes before the last extension).
+std::string incomplete_path(const std::string& path);
+
+/// Glob match with '*' (any run of characters) and '?' (one character).
+bool glob_match(const std::string& pattern, const std::string& text);
+
+/// The outputs a selection keeps: their names and their indices into the full y.
+struct OutputSelection {
+  std::vector<std::string> names;
+  std::vector<int> variables;
+};
+
+/// The outputs of `dae` (Dae::output_names) matching one of `patterns` ('*' and '?' globs), in
+/// the Dae's order; all of them when `patterns` is empty.
+/// @throws ParameterError for a pattern that matches nothing, naming it as `what` '<pattern>'
+/// and showing names this model has.
+OutputSelection select_outputs(const Dae& dae, const std::vector<std::string>& patterns,
+                               const std::string& what = "output pattern");
+
+/// A result file being written: the life cycle described at the top of this file. The format
+/// (CsvWriter, MatWriter) decides what a row looks like on disk.
+class ResultWriter {
+ public:
+  virtual ~ResultWriter();
+  ResultWriter(const ResultWriter&) = delete;
+  ResultWriter& operator=(const ResultWriter&) = delete;
+
+  /// Appends the values at time t: y[columns[k]] for each selected column.
+  /// @throws WriteError when the system refuses the data (disk full, I/O error).
+  virtual void row(double t, const double* y) = 0;
+  /// Hands every complete row to the system; the file is valid as it stands. @throws WriteError.
+  void flush();
+  /// Closes the file and renames it to the target. @throws WriteError.
+  void commit();
+  /// row() as simulate()'s output function (the writer must outlive the run).
+  std::function<void(double, const double*, const double*)> output() {
+    return [this](double t, const double* y, const double*) { row(t, y); };
+  }
+
+  int rows() const { return rows_; }
+  const std::string& path() const { return path_; }
+  /// Where the rows are while the run goes on (path() itself for a non-regular target).
+  const std::string& writing_path() const { return writing_; }
+
+ protected:
+  /// Opens the incomplete file beside `path` for binary writing. @throws WriteError.
+  ResultWriter(const std::string& path, std::vector<int> columns);
+  /// Writes n bytes at the current position. @throws WriteError.
+  void write(const void* data, std::size_t n);
+  /// Called after each row: flushes once a second of wall time.
+  void row_written();
+  /// What the format must bring up to date before the file is valid (a MAT header's counts).
+  virtual void finish_header() {}
+  /// Closes and removes the incomplete file after a failure in a constructor, then rethrows.
+  [[noreturn]] void abandon();
+  [[noreturn]] void fail(const char* what, int err) const;
+
+  std::FILE* file_ = nullptr;
+  std::vector<int> columns_;
+
+ private:
+  std::string path_, writing_;
+  int rows_ = 0;
+  bool committed_ = false;
+  std::chrono::steady_clock::time_point last_flush_;
+};
+
+/// CSV: header `time,<names>` (names with a comma or quote quoted, RFC 4180), one row per output
+/// time: t with 15 significant digits (the output grid's own decimal times, e.g. 0.477, not
+/// 0.47700000000000004), then each value in the shortest exact decimal form.
+class CsvWriter : public ResultWriter {
+ public:
+  /// Opens the incomplete file beside `path` and writes the header. `columns` index into the y
+  /// passed to row().
+  /// @throws WriteError naming the path and the system's reason if it cannot be created.
+  CsvWriter(const std::string& path, const std::vector<std::string>& names,
+            std::vector<int> columns);
+  void row(double t, const double* y) override;
+
+ private:
+  void put(double v);
+  std::string line_;
+};
+
+/// MAT v4 in the layout Dymola and OpenModelica write (`Aclass` = Atrajectory, 1.1, binTrans):
+///   Aclass       char 4 × 11     "Atrajectory", "1.1", "", "binTrans"
+///   name         char, one column per variable, `time` first, padded with blanks
+///   description  char, likewise ("Time in [s]" for time, empty for the others)
+///   dataInfo     int32 4 × n: (2, column, 0, -1) per variable, (0, 1, 0, -1) for time
+///   data_1       double 1 × 2: the first and last time (no parameters are stored)
+///   data_2       double (n) × rows: one column per output time, time in row 1
+/// little-endian. data_2 streams: each row() appends a column, and the header's column count
+/// (and data_1's last time) are rewritten at every flush, so the incomplete file is readable.
+/// Written by this small writer rather than libmatio: matio writes MAT v4 only from a whole
+/// matrix in memory (its appending write, Mat_VarWriteAppend, is for HDF5-based MAT 7.3), and
+/// streaming is what keeps every row of a run that fails.
+class MatWriter : public ResultWriter {
+ public:
+  /// As CsvWriter's; `descriptions` is empty or one per name. @throws WriteError.
+  MatWriter(const std::string& path, const std::vector<std::string>& names,
+            std::vector<int> columns, const std::vector<std::string>& descriptions = {});
+  ~MatWriter() override;
+  void row(double t, const double* y) override;
+
+ private:
+  void finish_header() override;
+  long data_1_at_ = 0, data_2_at_ = 0;  // file offsets of data_1's values and data_2's header
+  double t_first_ = 0.0, t_last_ = 0.0;
+  std::vector<double> column_;
+};
+
+/// The writer for `path`'s format: `.mat` (any case) gives MatWriter, anything else CsvWriter.
+std::unique_ptr<ResultWriter> open_results(const std::string& path,
+                                           const std::vector<std::string>& names,
+                                           std::vector<int> columns);
+
+/// The outputs of `dae` selected by `patterns` (select_outputs: the same selection as the
+/// command line's --vars), written to `path` as CSV or MAT by its extension.
+/// @throws ParameterError for a pattern that matches nothing; WriteError if the file cannot be
+/// created.
+std::unique_ptr<ResultWriter> write_results(const Dae& dae, const std::string& path,
+                                            const std::vector<std::string>& patterns = {});
+
+}  // namespace flexframe

@@ -1,0 +1,325 @@
+#include "flexframe/core/results.hpp"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cstdint>
+#include <cstring>
+
+#include "flexframe/core/dae.hpp"
+#include "flexframe/core/errors.hpp"
+
+namespace flexframe {
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (char ch : line) {
+    if (ch == '"')
+      quoted = !quoted;
+    else if (ch == ',' && !quoted)
+      out.emplace_back();
+    else
+      out.back() += ch;
+  }
+  return out;
+}
+
+std::string incomplete_path(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash + 1);
+  return has_ext ? path.substr(0, dot) + ".incomplete" + path.substr(dot) : path + ".incomplete";
+}
+
+namespace {
+
+/// True when `path` exists and is not a regular file (a device, a pipe): written in place.
+bool special_file(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
+}
+
+bool ends_with_mat(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".mat";
+}
+
+}  // namespace
+
+bool glob_match(const std::string& p, const std::string& s) {
+  // O(|p|·|s|) at worst: on a mismatch only the last '*' backtracks
+  std::size_t i = 0, j = 0, star = std::string::npos, resume = 0;
+  while (j < s.size()) {
+    if (i < p.size() && (p[i] == '?' || p[i] == s[j])) {
+      ++i, ++j;
+    } else if (i < p.size() && p[i] == '*') {
+      star = i++;
+      resume = j;
+    } else if (star != std::string::npos) {
+      i = star + 1;
+      j = ++resume;
+    } else {
+      return false;
+    }
+  }
+  while (i < p.size() && p[i] == '*') ++i;
+  return i == p.size();
+}
+
+OutputSelection select_outputs(const Dae& dae, const std::vector<std::string>& patterns,
+                               const std::string& what) {
+  OutputSelection out;
+  std::vector<bool> used(patterns.size(), false);
+  for (std::size_t k = 0; k < dae.output_names().size(); ++k) {
+    const std::string& n = dae.output_names()[k];
+    bool keep = patterns.empty();
+    for (std::size_t p = 0; p < patterns.size(); ++p)
+      if (glob_match(patterns[p], n)) keep = used[p] = true;
+    if (!keep) continue;
+    out.names.push_back(n);
+    out.variables.push_back(dae.output_variables()[k]);
+  }
+  for (std::size_t p = 0; p < patterns.size(); ++p) {
+    if (used[p]) continue;
+    // examples from this model: its first output and its last frame position
+    const auto& all = dae.output_names();
+    std::string examples = all.empty() ? std::string("(none)") : all.front();
+    for (auto n = all.rbegin(); n != all.rend(); ++n)
+      if (n->find(".r_0[1]") != std::string::npos) {
+        if (*n != examples) examples += ", " + *n;
+        break;
+      }
+    const std::string comma = patterns[p].find(',') != std::string::npos
+                                  ? "; patterns are separated by spaces, not commas"
+                                  : "";
+    throw ParameterError(what + " '" + patterns[p] + "': matches no variable" + comma +
+                         "; names in this model look like " + examples +
+                         " ('*' matches any run of characters)");
+  }
+  return out;
+}
+
+// ---- the life cycle
+
+ResultWriter::ResultWriter(const std::string& path, std::vector<int> columns)
+    : columns_(std::move(columns)),
+      path_(path),
+      writing_(special_file(path) ? path : incomplete_path(path)) {
+  file_ = std::fopen(writing_.c_str(), "wb");
+  if (!file_) fail("cannot create", errno);
+}
+
+ResultWriter::~ResultWriter() {
+  if (!file_) return;
+  std::fclose(file_);  // a failure here has nowhere to go: the run has already failed
+  if (!committed_ && rows_ == 0 && writing_ != path_) std::remove(writing_.c_str());
+}
+
+void ResultWriter::abandon() {
+  std::fclose(file_);
+  file_ = nullptr;
+  if (writing_ != path_) std::remove(writing_.c_str());
+  throw;
+}
+
+void ResultWriter::fail(const char* what, int err) const {
+  throw WriteError(writing_ + ": " + what + ": " + std::strerror(err));
+}
+
+void ResultWriter::write(const void* data, std::size_t n) {
+  if (std::fwrite(data, 1, n, file_) != n) fail("cannot write", errno);
+}
+
+void ResultWriter::row_written() {
+  ++rows_;
+  if (std::chrono::steady_clock::now() - last_flush_ >= std::chrono::seconds(1)) flush();
+}
+
+void ResultWriter::flush() {
+  finish_header();
+  if (std::fflush(file_) != 0) fail("cannot write", errno);
+  last_flush_ = std::chrono::steady_clock::now();
+}
+
+void ResultWriter::commit() {
+  flush();
+  std::FILE* f = file_;
+  file_ = nullptr;
+  if (std::fclose(f) != 0) fail("cannot close", errno);
+  committed_ = true;
+  if (writing_ != path_ && std::rename(writing_.c_str(), path_.c_str()) != 0)
+    throw WriteError(writing_ + ": cannot rename to " + path_ + ": " + std::strerror(errno) +
+                     "; the complete result is in " + writing_);
+}
+
+// ---- CSV
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& names,
+                     std::vector<int> columns)
+    : ResultWriter(path, std::move(columns)) {
+  std::string header = "time";
+  for (const std::string& n : names) {
+    // RFC 4180: quote names that hold a comma, as Modelica's R.T[1,1] does
+    if (n.find_first_of(",\"") == std::string::npos) {
+      header += ',' + n;
+      continue;
+    }
+    header += ",\"";
+    for (char c : n) header += c == '"' ? std::string("\"\"") : std::string(1, c);
+    header += '"';
+  }
+  header += '\n';
+  try {
+    write(header.data(), header.size());
+    flush();
+  } catch (const WriteError&) {
+    abandon();
+  }
+}
+
+void CsvWriter::put(double v) {
+  char buf[32];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  line_.append(buf, ec == std::errc() ? end : buf);
+}
+
+void CsvWriter::row(double t, const double* y) {
+  line_.clear();
+  char buf[32];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, t, std::chars_format::general, 15);
+  line_.append(buf, ec == std::errc() ? end : buf);
+  for (int c : columns_) {
+    line_.push_back(',');
+    put(y[c]);
+  }
+  line_.push_back('\n');
+  write(line_.data(), line_.size());
+  row_written();
+}
+
+// ---- MAT v4
+//
+// Each matrix: a header of five int32 (type, rows, columns, imaginary flag, name length with its
+// NUL), the name, then the values column by column. type = 1000·M + 100·O + 10·P + T with M = 0
+// (IEEE little-endian), O = 0, P the element type (0 double, 2 int32, 5 uint8) and T = 0 numeric
+// or 1 text.
+
+namespace {
+
+static_assert(sizeof(double) == 8 && sizeof(std::int32_t) == 4, "MAT v4 needs IEEE doubles");
+
+constexpr std::int32_t kDouble = 0, kInt32 = 20, kText = 51;
+
+/// The five-int32 header of a matrix, then its name.
+std::string mat_header(std::int32_t type, std::int32_t rows, std::int32_t cols, const char* name) {
+  const std::int32_t h[5] = {type, rows, cols, 0, static_cast<std::int32_t>(std::strlen(name) + 1)};
+  std::string out(reinterpret_cast<const char*>(h), sizeof h);
+  out.append(name, std::strlen(name) + 1);
+  return out;
+}
+
+/// A text matrix with one string per column (binTrans), padded with blanks.
+std::string mat_text_columns(const char* name, const std::vector<std::string>& strings) {
+  std::size_t rows = 1;  // a zero-row matrix is legal but some readers dislike it
+  for (const std::string& s : strings) rows = std::max(rows, s.size());
+  std::string out = mat_header(kText, static_cast<std::int32_t>(rows),
+                               static_cast<std::int32_t>(strings.size()), name);
+  for (const std::string& s : strings) out += s + std::string(rows - s.size(), ' ');
+  return out;
+}
+
+}  // namespace
+
+MatWriter::MatWriter(const std::string& path, const std::vector<std::string>& names,
+                     std::vector<int> columns, const std::vector<std::string>& descriptions)
+    : ResultWriter(path, std::move(columns)), column_(names.size() + 1) {
+  try {
+    if (names.size() != columns_.size() ||
+        (!descriptions.empty() && descriptions.size() != names.size()))
+      throw WriteError(path + ": " + std::to_string(names.size()) + " names for " +
+                       std::to_string(columns_.size()) + " columns and " +
+                       std::to_string(descriptions.size()) + " descriptions");
+    const int n = static_cast<int>(names.size()) + 1;  // with time
+    std::vector<std::string> all_names{"time"}, all_descriptions{"Time in [s]"};
+    all_names.insert(all_names.end(), names.begin(), names.end());
+    all_descriptions.resize(n);
+    for (std::size_t k = 0; k < descriptions.size(); ++k) all_descriptions[k + 1] = descriptions[k];
+
+    // Aclass: four strings as the rows of a 4 × 11 text matrix (stored column by column)
+    const char* aclass[4] = {"Atrajectory", "1.1", "", "binTrans"};
+    std::string out = mat_header(kText, 4, 11, "Aclass");
+    for (int c = 0; c < 11; ++c)
+      for (const char* s : aclass) out += c < static_cast<int>(std::strlen(s)) ? s[c] : ' ';
+    out += mat_text_columns("name", all_names);
+    out += mat_text_columns("description", all_descriptions);
+    out += mat_header(kInt32, 4, n, "dataInfo");
+    for (int k = 0; k < n; ++k) {
+      // (matrix, column, linear interpolation, undefined outside the time range); time: 0
+      const std::int32_t info[4] = {k == 0 ? 0 : 2, k + 1, 0, -1};
+      out.append(reinterpret_cast<const char*>(info), sizeof info);
+    }
+    out += mat_header(kDouble, 1, 2, "data_1");
+    data_1_at_ = static_cast<long>(out.size());
+    out.append(2 * sizeof(double), '\0');
+    data_2_at_ = static_cast<long>(out.size());
+    out += mat_header(kDouble, n, 0, "data_2");
+    write(out.data(), out.size());
+    flush();
+  } catch (const WriteError&) {
+    abandon();
+  }
+}
+
+MatWriter::~MatWriter() {
+  // a run that failed: the rows written so far stay a readable file (the base class closes it)
+  if (!file_ || rows() == 0) return;
+  try {
+    finish_header();
+  } catch (const WriteError&) {
+  }
+}
+
+void MatWriter::row(double t, const double* y) {
+  if (rows() == 0) t_first_ = t;
+  t_last_ = t;
+  column_[0] = t;
+  for (std::size_t k = 0; k < columns_.size(); ++k) column_[k + 1] = y[columns_[k]];
+  write(column_.data(), column_.size() * sizeof(double));
+  row_written();
+}
+
+void MatWriter::finish_header() {
+  // the counts that grow: data_1's time range and data_2's number of columns. A target written
+  // in place that cannot seek (a pipe) keeps the header it has.
+  const long end = std::ftell(file_);
+  if (end < 0) return;
+  const double range[2] = {t_first_, t_last_};
+  const std::int32_t cols = rows();
+  if (std::fseek(file_, data_1_at_, SEEK_SET) != 0) return;
+  write(range, sizeof range);
+  if (std::fseek(file_, data_2_at_ + 2 * sizeof(std::int32_t), SEEK_SET) != 0)
+    fail("cannot seek", errno);
+  write(&cols, sizeof cols);
+  if (std::fseek(file_, end, SEEK_SET) != 0) fail("cannot seek", errno);
+}
+
+std::unique_ptr<ResultWriter> open_results(const std::string& path,
+                                           const std::vector<std::string>& names,
+                                           std::vector<int> columns) {
+  if (ends_with_mat(path)) return std::make_unique<MatWriter>(path, names, std::move(columns));
+  return std::make_unique<CsvWriter>(path, names, std::move(columns));
+}
+
+std::unique_ptr<ResultWriter> write_results(const Dae& dae, const std::string& path,
+                                            const std::vector<std::string>& patterns) {
+  OutputSelection s = select_outputs(dae, patterns);
+  return open_results(path, s.names, std::move(s.variables));
+}
+
+}  // namespace flexframe
