@@ -48,8 +48,10 @@ endif()
 function(flexframe_library name)
   add_library(flexframe_${name} ${ARGN})
   add_library(flexframe::${name} ALIAS flexframe_${name})
+  # 0.x: a minor version may break the ABI, so the soname carries it
   set_target_properties(flexframe_${name} PROPERTIES EXPORT_NAME ${name}
-                                                     POSITION_INDEPENDENT_CODE ON)
+    POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
   target_compile_features(flexframe_${name} PUBLIC cxx_std_17)
   target_include_directories(flexframe_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
@@ -124,8 +126,14 @@ install(TARGETS flexframe_core flexframe_components flexframe_solver flexframe_f
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY core/include/ components/include/ solver/include/ include/
                   ${CMAKE_CURRENT_BINARY_DIR}/generated/include/
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT flexframeTargets NAMESPACE flexframe:: DESTINATION ${FLEXFRAME_CMAKE_DIR})
+get_target_property(_solver_type flexframe_solver TYPE)
+if(_solver_type STREQUAL "STATIC_LIBRARY")
+  set(FLEXFRAME_SOLVER_STATIC TRUE)
+else()
+  set(FLEXFRAME_SOLVER_STATIC FALSE)
+endif()
 configure_package_config_file(cmake/flexframeConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/flexframeConfig.cmake INSTALL_DESTINATION ${FLEXFRAME_CMAKE_DIR})
 # 0.x: a minor version may change the API
@@ -151,9 +159,12 @@ if(FLEXFRAME_BUILD_CLI OR FLEXFRAME_BUILD_TESTS OR FLEXFRAME_BUILD_BENCH)
     models/stiff_beam_load.cpp
     models/thesis_report.cpp
     models/modal_reference.cpp
-    models/bare_ode.cpp)
+    models/bare_ode.cpp
+    models/scene.cpp)
   target_include_directories(flexframe_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(flexframe_models PUBLIC flexframe::flexframe)
+  # scene files (models/scene.hpp) are read with nlohmann/json
+  find_package(nlohmann_json 3.9 REQUIRED)
+  target_link_libraries(flexframe_models PUBLIC flexframe::flexframe PRIVATE nlohmann_json::nlohmann_json)
 endif()
 
 # ---- command line
@@ -162,6 +173,8 @@ if(FLEXFRAME_BUILD_CLI)
   add_executable(flexframe app/main.cpp app/bench.cpp app/cli_common.cpp app/fe_cli.cpp
                            app/plot.cpp app/progress.cpp)
   target_link_libraries(flexframe PRIVATE flexframe_models CLI11::CLI11)
+  # an installed command line finds shared flexframe libraries beside it, in ../lib
+  set_target_properties(flexframe PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   install(TARGETS flexframe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

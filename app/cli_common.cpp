@@ -5,6 +5,7 @@
 #include "flexframe/core/assembler.hpp"
 #include "flexframe/core/errors.hpp"
 #include "flexframe/core/text.hpp"
+#include "models/scene.hpp"
 
 namespace flexframe::cli {
 
@@ -49,7 +50,7 @@ std::vector<std::pair<std::string, double>> parse_sets(const ModelSpec& spec,
 }
 
 Built build(const std::string& name, const std::vector<std::string>& sets, bool reduce) {
-  const ModelSpec& spec = find_model(name);
+  const ModelSpec& spec = find_model_or_scene(name);
   std::string given;
   for (const std::string& s : sets) given += " " + s;
   const std::string what = spec.name + (given.empty() ? "" : " (" + given.substr(1) + ")");

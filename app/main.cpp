@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <new>
@@ -34,6 +35,7 @@
 #include "flexframe/version.hpp"
 #include "models/modal_reference.hpp"
 #include "models/registry.hpp"
+#include "models/scene.hpp"
 #include "models/thesis_report.hpp"
 
 namespace ff = flexframe;
@@ -98,7 +100,7 @@ int list_models() {
 }
 
 int show_params(const std::string& name) {
-  const ff::ModelSpec& spec = ff::find_model(name);
+  const ff::ModelSpec& spec = ff::find_model_or_scene(name);
   std::cout << spec.name << ": " << spec.description << "\n";
   if (spec.params.empty()) std::cout << "  (no parameters)\n";
   std::size_t w_name = 4, w_value = 7, w_unit = 4, w_range = 5;
@@ -135,10 +137,13 @@ class ValidityWarnings {
     found_.clear();
     dae_.check_solution(y, ws_, found_);
     for (const auto& [component, text] : found_)
-      if (warned_.insert(component).second)
+      if (warned_.insert(component).second) {
+        if (before_print) before_print();  // e.g. clear a progress line
         std::cerr << "warning: " << text
                   << (t ? " (first at t = " + ff::exact_text(*t) + " s)" : std::string()) << "\n";
+      }
   }
+  std::function<void()> before_print;
 
  private:
   const ff::Dae& dae_;
@@ -151,7 +156,11 @@ int run(const RunArgs& a) {
   Built b = build(a.model, a.sets, !a.no_reduce);
   const ff::SolverOptions defaults = solver_options(*b.spec, a);
   const std::string path = a.out.empty() ? b.spec->name + ".csv" : a.out;
-  ff::OutputSelection sel = ff::select_outputs(b.dae, a.vars, "--vars");
+  // a scene's "outputs" unless --vars chooses
+  ff::OutputSelection sel =
+      a.vars.empty() && !b.spec->outputs.empty()
+          ? ff::select_outputs(b.dae, b.spec->outputs, b.spec->name + "'s outputs pattern")
+          : ff::select_outputs(b.dae, a.vars, "--vars");
   const std::size_t n_columns = sel.names.size() + 1;
   ff::SolverOptions o = defaults;
   o.stop_request = &g_signal;
@@ -160,6 +169,8 @@ int run(const RunArgs& a) {
   const auto out = ff::open_results(path, sel.names, std::move(sel.variables));
   ff::ResultWriter& csv = *out;
   ValidityWarnings warnings(b.dae);
+  ProgressLine progress(o.t_start, o.t_end, !a.quiet);
+  warnings.before_print = [&progress] { progress.finish(); };  // the next update redraws it
   std::cout << b.spec->name << ": " << b.dae.full_size() << " unknowns (" << b.dae.size()
             << " for the solver), " << b.dae.structure().states.size()
             << " states, t = " << o.t_start << " .. " << o.t_end << " s, ";
@@ -174,7 +185,6 @@ int run(const RunArgs& a) {
   for (const std::string& note : b.dae.structure().notes) std::cout << "  " << note << "\n";
   const std::string undamped = undamped_warning(*b.model, *b.spec, o.method);
   if (!undamped.empty()) std::cerr << "warning: " << undamped << std::endl;
-  ProgressLine progress(o.t_start, o.t_end, !a.quiet);
   o.progress = [&progress](double t, long steps) { progress.update(t, steps); };
   const auto start = std::chrono::steady_clock::now();
   ff::SolverStats stats;

@@ -78,18 +78,24 @@ std::string undamped_warning(const Model& model, const ModelSpec& spec, Method m
   };
   std::string remedies;
   auto add = [&](const std::string& r) { remedies += (remedies.empty() ? "" : "; ") + r; };
+  // the remedies that reach the highest modes (measured on FreeBeam, 0.05 s: 14416 steps
+  // undamped, 1672 with zeta = 0.01, 500 with genalpha; fewer modes or quasi_static keep the
+  // stiff static modes and save little)
   if (has("zeta"))
-    add("damping, --set zeta=0.01 (a damping ratio)");
+    add("damping, e.g. --set zeta=0.01");
   else if (has("alpha2"))
-    add("damping, --set alpha2=1e-5 (stiffness-proportional, s)");
-  if (has("modes")) add("fewer modes, --set modes=4 or --set modes=auto");
-  if (has("quasi_static")) add("no axial and torsion dynamics, --set quasi_static=1");
-  add("--method genalpha, whose rho_inf < 1 damps the highest modes numerically");
+    add("stiffness-proportional damping, e.g. --set alpha2=1e-5");
+  else
+    add("damping (DynBeam::Params::damping, e.g. RayleighDamping::material(0.01, f))");
+  add("--method genalpha --dt …, whose rho_inf < 1 damps the highest modes numerically");
+  const std::string why = method == Method::rk4
+                              ? "RK4's stable step is set by them, so the run will be slow"
+                              : "BDF (IDA) must follow them with tiny steps, so the run will be "
+                                "slow";
   return names + (count == 1 ? " has" : " have") +
          " no damping: the highest modes of an undamped beam (its axial and torsion modes, "
-         "kHz and more) are never damped, and BDF (IDA) must follow them with tiny steps, so the "
-         "run will be slow. Remedies: " +
-         remedies + " (in C++: DynBeam::Params::damping, modes, quasi_static)";
+         "kHz and more) are never damped, and " +
+         why + ". Remedies: " + remedies;
 }
 
 }  // namespace flexframe::cli

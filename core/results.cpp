@@ -1,6 +1,7 @@
 #include "flexframe/core/results.hpp"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -17,8 +18,11 @@ namespace flexframe {
 std::vector<std::string> split_csv_line(const std::string& line) {
   std::vector<std::string> out(1);
   bool quoted = false;
-  for (char ch : line) {
-    if (ch == '"')
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (ch == '"' && quoted && i + 1 < line.size() && line[i + 1] == '"')
+      out.back() += line[++i];  // "" inside quotes is one quote
+    else if (ch == '"')
       quoted = !quoted;
     else if (ch == ',' && !quoted)
       out.emplace_back();
@@ -37,10 +41,13 @@ std::string incomplete_path(const std::string& path) {
 
 namespace {
 
-/// True when `path` exists and is not a regular file (a device, a pipe): written in place.
+/// True when `path` is written in place: it exists and is not a regular file (a device, a pipe),
+/// or it is a symbolic link (/dev/stdout -> /proc/self/fd/1: renaming a file onto it would
+/// replace the link), or it lies under /dev or /proc.
 bool special_file(const std::string& path) {
+  if (path.rfind("/dev/", 0) == 0 || path.rfind("/proc/", 0) == 0) return true;
   struct stat st;
-  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
+  return ::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
 }
 
 bool ends_with_mat(const std::string& path) {
@@ -107,23 +114,47 @@ OutputSelection select_outputs(const Dae& dae, const std::vector<std::string>& p
 
 // ---- the life cycle
 
-ResultWriter::ResultWriter(const std::string& path, std::vector<int> columns)
+ResultWriter::ResultWriter(const std::string& path, std::vector<int> columns, bool regular_only)
     : columns_(std::move(columns)),
       path_(path),
       writing_(special_file(path) ? path : incomplete_path(path)) {
-  file_ = std::fopen(writing_.c_str(), "wb");
+  if (regular_only && writing_ == path_)
+    throw WriteError(path +
+                     ": a MAT file's header holds its row count, which is known only at "
+                     "the end, so it is written to a regular file of its own, not to a "
+                     "pipe, a device or a link (CSV can go there)");
+  // the program's own standard streams are written through their FILE, so that the rows and
+  // the program's messages keep their order and neither overwrites the other
+  if (path == "/dev/stdout" || path == "/dev/stderr") {
+    file_ = path == "/dev/stdout" ? stdout : stderr;
+    borrowed_ = true;
+    return;
+  }
+  file_ = std::fopen(writing_.c_str(), writing_ == path_ ? "ab" : "wb");
   if (!file_) fail("cannot create", errno);
+}
+
+void ResultWriter::close_file() {
+  std::FILE* f = file_;
+  file_ = nullptr;
+  const int status = borrowed_ ? std::fflush(f) : std::fclose(f);
+  if (status != 0) fail("cannot close", errno);
 }
 
 ResultWriter::~ResultWriter() {
   if (!file_) return;
-  std::fclose(file_);  // a failure here has nowhere to go: the run has already failed
+  try {
+    close_file();  // a failure here has nowhere to go: the run has already failed
+  } catch (const WriteError&) {
+  }
   if (!committed_ && rows_ == 0 && writing_ != path_) std::remove(writing_.c_str());
 }
 
 void ResultWriter::abandon() {
-  std::fclose(file_);
-  file_ = nullptr;
+  try {
+    close_file();
+  } catch (const WriteError&) {
+  }
   if (writing_ != path_) std::remove(writing_.c_str());
   throw;
 }
@@ -133,6 +164,7 @@ void ResultWriter::fail(const char* what, int err) const {
 }
 
 void ResultWriter::write(const void* data, std::size_t n) {
+  if (!file_) throw WriteError(path_ + ": written to after commit()");
   if (std::fwrite(data, 1, n, file_) != n) fail("cannot write", errno);
 }
 
@@ -142,6 +174,7 @@ void ResultWriter::row_written() {
 }
 
 void ResultWriter::flush() {
+  if (!file_) throw WriteError(path_ + ": flushed after commit()");
   finish_header();
   if (std::fflush(file_) != 0) fail("cannot write", errno);
   last_flush_ = std::chrono::steady_clock::now();
@@ -149,9 +182,7 @@ void ResultWriter::flush() {
 
 void ResultWriter::commit() {
   flush();
-  std::FILE* f = file_;
-  file_ = nullptr;
-  if (std::fclose(f) != 0) fail("cannot close", errno);
+  close_file();
   committed_ = true;
   if (writing_ != path_ && std::rename(writing_.c_str(), path_.c_str()) != 0)
     throw WriteError(writing_ + ": cannot rename to " + path_ + ": " + std::strerror(errno) +
@@ -238,7 +269,7 @@ std::string mat_text_columns(const char* name, const std::vector<std::string>& s
 
 MatWriter::MatWriter(const std::string& path, const std::vector<std::string>& names,
                      std::vector<int> columns, const std::vector<std::string>& descriptions)
-    : ResultWriter(path, std::move(columns)), column_(names.size() + 1) {
+    : ResultWriter(path, std::move(columns), /*regular_only=*/true) {
   try {
     if (names.size() != columns_.size() ||
         (!descriptions.empty() && descriptions.size() != names.size()))
@@ -270,6 +301,7 @@ MatWriter::MatWriter(const std::string& path, const std::vector<std::string>& na
     data_2_at_ = static_cast<long>(out.size());
     out += mat_header(kDouble, n, 0, "data_2");
     write(out.data(), out.size());
+    data_end_ = static_cast<long>(out.size());
     flush();
   } catch (const WriteError&) {
     abandon();
@@ -277,7 +309,7 @@ MatWriter::MatWriter(const std::string& path, const std::vector<std::string>& na
 }
 
 MatWriter::~MatWriter() {
-  // a run that failed: the rows written so far stay a readable file (the base class closes it)
+  // a run that failed: the rows so far stay a readable file (the base class closes it)
   if (!file_ || rows() == 0) return;
   try {
     finish_header();
@@ -287,26 +319,46 @@ MatWriter::~MatWriter() {
 
 void MatWriter::row(double t, const double* y) {
   if (rows() == 0) t_first_ = t;
-  t_last_ = t;
-  column_[0] = t;
-  for (std::size_t k = 0; k < columns_.size(); ++k) column_[k + 1] = y[columns_[k]];
-  write(column_.data(), column_.size() * sizeof(double));
+  t_pending_ = t;
+  pending_.push_back(t);
+  for (int c : columns_) pending_.push_back(y[c]);
   row_written();
 }
 
 void MatWriter::finish_header() {
-  // the counts that grow: data_1's time range and data_2's number of columns. A target written
-  // in place that cannot seek (a pipe) keeps the header it has.
-  const long end = std::ftell(file_);
-  if (end < 0) return;
-  const double range[2] = {t_first_, t_last_};
-  const std::int32_t cols = rows();
-  if (std::fseek(file_, data_1_at_, SEEK_SET) != 0) return;
+  // The columns written since the last flush go to the disk first, then the header's counts
+  // (data_1's time range, data_2's number of columns) are rewritten to say exactly that much.
+  // A write that fails part-way is cut back to the last complete column, so the file always
+  // holds what its header says.
+  const std::size_t per_row = columns_.size() + 1;
+  if (!pending_.empty()) {
+    try {
+      if (std::fseek(file_, data_end_, SEEK_SET) != 0) fail("cannot seek", errno);
+      write(pending_.data(), pending_.size() * sizeof(double));
+      if (std::fflush(file_) != 0) fail("cannot write", errno);
+    } catch (const WriteError&) {
+      std::clearerr(file_);
+      if (::ftruncate(::fileno(file_), data_end_) != 0) {
+      }  // nothing more to do: the header below still says what was complete
+      pending_.clear();
+      write_counts();
+      throw;
+    }
+    data_end_ += static_cast<long>(pending_.size() * sizeof(double));
+    on_disk_ += static_cast<std::int32_t>(pending_.size() / per_row);
+    t_last_ = t_pending_;
+    pending_.clear();
+  }
+  write_counts();
+}
+
+void MatWriter::write_counts() {
+  const double range[2] = {t_first_, on_disk_ > 0 ? t_last_ : t_first_};
+  if (std::fseek(file_, data_1_at_, SEEK_SET) != 0) fail("cannot seek", errno);
   write(range, sizeof range);
   if (std::fseek(file_, data_2_at_ + 2 * sizeof(std::int32_t), SEEK_SET) != 0)
     fail("cannot seek", errno);
-  write(&cols, sizeof cols);
-  if (std::fseek(file_, end, SEEK_SET) != 0) fail("cannot seek", errno);
+  write(&on_disk_, sizeof on_disk_);
 }
 
 std::unique_ptr<ResultWriter> open_results(const std::string& path,

@@ -7,7 +7,7 @@
 cmake_minimum_required(VERSION 3.22)
 project(flexframe_examples LANGUAGES CXX)
 
-find_package(flexframe 0.1 REQUIRED)
+find_package(flexframe 0.1 REQUIRED COMPONENTS core components solver)
 
 # the README's rigid pendulum, from the three libraries it uses
 add_executable(pendulum pendulum.cpp)

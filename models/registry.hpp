@@ -86,6 +86,8 @@ struct ModelSpec {
   std::vector<ParamSpec> params;
   SolverOptions defaults;  ///< suggested t_end, dt_out, tolerances
   std::function<void(Model&, const ParamValues&)> build;
+  /// The outputs `run` records when --vars is not given (a scene's "outputs"); empty: all.
+  std::vector<std::string> outputs = {};
 };
 
 /// Default solver options of a rigid model. The rule: rtol = 1e-9 and atol = 1e-2·rtol, i.e.

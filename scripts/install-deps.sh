@@ -3,7 +3,8 @@
 # packages already present are left alone; apt-get runs only when something is missing.
 set -euo pipefail
 packages=(cmake g++ make libeigen3-dev libsundials-dev libsuitesparse-dev libgtest-dev
-  libbenchmark-dev libcli11-dev gnuplot-nox calculix-ccx python3 python3-scipy)
+  libbenchmark-dev libcli11-dev gnuplot-nox calculix-ccx python3 python3-scipy
+  nlohmann-json3-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -107,6 +107,7 @@ SolverStats simulate_fixed_step(const Dae& dae, const SolverOptions& o, const Ou
         const double t_next = j == m ? t_stop : t + h;
         method.step(t, t_next - t, stats);
         ++steps;
+        if (o.progress && steps % 64 == 0) o.progress(t_next, steps);  // between outputs
         stats.last_step = h;
         t = t_next;
       }

@@ -36,6 +36,11 @@ struct Problem {
   double rtol = 0.0, atol = 0.0;
   bool algebraic_error_test = false;
   std::vector<double> nominal{};  ///< per algebraic unknown: the largest |y_i| seen so far
+  // SolverOptions::progress between outputs, from weights_cb (IDA calls it once per step)
+  const std::function<void(double, long)>* progress = nullptr;
+  void* ida = nullptr;
+  long steps_before = 0;  ///< steps of the segments before IDAReInit
+  long weight_calls = 0;
 };
 
 /// IDA's error weights, 1/(rtol·|y_i| + atol) for the states. An algebraic unknown at position
@@ -62,6 +67,13 @@ struct Problem {
 /// test either way.
 int weights_cb(N_Vector yy, N_Vector ewt, void* user) {
   auto* p = static_cast<Problem*>(user);
+  if (p->progress && ++p->weight_calls % 64 == 0) {  // the callback keeps its own pace
+    double t = 0.0;
+    long steps = 0;
+    IDAGetCurrentTime(p->ida, &t);
+    IDAGetNumSteps(p->ida, &steps);
+    (*p->progress)(t, p->steps_before + steps);
+  }
   const double* y = N_VGetArrayPointer(yy);
   double* w = N_VGetArrayPointer(ewt);
   const std::vector<bool>& differential = p->dae->differential();
@@ -292,6 +304,10 @@ SolverStats simulate_ida(const Dae& dae, const SolverOptions& o, const OutputFn&
   problem.atol = o.atol;
   problem.algebraic_error_test = o.algebraic_error_test;
   problem.nominal.assign(n, 0.0);
+  if (o.progress) {
+    problem.progress = &o.progress;
+    problem.ida = ida;
+  }
   flag |= IDAWFtolerances(ida, weights_cb);
   flag |= IDASetLinearSolver(ida, ls.get(), J.get());
   flag |= IDASetJacFn(ida, jacobian_cb);
@@ -414,6 +430,7 @@ SolverStats simulate_ida(const Dae& dae, const SolverOptions& o, const OutputFn&
       std::copy(yv.begin(), yv.end(), NV_DATA_S(y.get()));
       std::copy(ypv.begin(), ypv.end(), NV_DATA_S(yp.get()));
       add_counters(done);
+      problem.steps_before = done.steps;
       if (IDAReInit(ida, t_jump, y.get(), yp.get()) != IDA_SUCCESS)
         throw SolverError("IDAReInit failed at t = " + std::to_string(t_jump) + " s");
       IDASetStopTime(ida, segment_ends[++segment]);

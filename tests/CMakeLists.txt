@@ -18,6 +18,7 @@ flexframe_test(core math)
 flexframe_test(core assembler)
 flexframe_test(core jacobian)
 flexframe_test(core allocation)
+flexframe_test(core results)
 # count malloc, calloc and realloc as well as operator new (Eigen's temporaries use malloc)
 target_link_options(allocation_test PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 # evaluates one Dae from two std::threads
@@ -53,6 +54,8 @@ flexframe_test(models spin_up)
 flexframe_test(models energy)
 flexframe_test(models fixed_step)
 flexframe_test(models loops)
+flexframe_test(models scene)
+target_compile_definitions(scene_test PRIVATE FLEXFRAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flexframe_test(models modal_reference)
 
 # the README's example, built in the tree (the package test below builds it against the install)
@@ -72,7 +75,7 @@ endif()
 add_test(NAME ExampleProjectBuildsAgainstTheInstalledPackage
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package/example_project.sh ${CMAKE_COMMAND}
           ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/examples
-          ${CMAKE_CURRENT_BINARY_DIR}/package-test "${example_flags}")
+          ${CMAKE_CURRENT_BINARY_DIR}/package-test ${CMAKE_INSTALL_LIBDIR} "${example_flags}")
 set_tests_properties(ExampleProjectBuildsAgainstTheInstalledPackage PROPERTIES LABELS package
   TIMEOUT 600 PASS_REGULAR_EXPRESSION "example project: all checks passed")
 
@@ -80,18 +83,21 @@ if(NOT FLEXFRAME_BUILD_CLI)
   message(STATUS "flexframe: FLEXFRAME_BUILD_CLI is OFF, so the command-line tests are not built")
   return()
 endif()
-foreach(name cli bad_input random_inputs validity_cli method_cli bench_cli fe_cli)
+foreach(name cli bad_input random_inputs validity_cli method_cli bench_cli fe_cli scene_cli)
   flexframe_test(app ${name})
   target_compile_definitions(${name}_test PRIVATE FLEXFRAME_EXE="$<TARGET_FILE:flexframe>")
   add_dependencies(${name}_test flexframe)
 endforeach()
-target_compile_definitions(fe_cli_test PRIVATE FLEXFRAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+foreach(name fe_cli scene_cli)
+  target_compile_definitions(${name}_test PRIVATE FLEXFRAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
 # MAT v4 results read by an independent reader, scipy.io.loadmat. Debian's python3-scipy belongs
 # to Debian's /usr/bin/python3; a python3 earlier in PATH (pyenv's, a venv's) may lack it.
 find_program(FLEXFRAME_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME MatResultsReadByScipyEqualTheCsv
   COMMAND ${FLEXFRAME_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/app/mat_results.py
-          $<TARGET_FILE:flexframe> ${CMAKE_CURRENT_BINARY_DIR}/mat-results)
+          $<TARGET_FILE:flexframe> ${CMAKE_CURRENT_BINARY_DIR}/mat-results
+          ${PROJECT_SOURCE_DIR}/models/scenes/ForceXZTorqueXZ.json)
 set_tests_properties(MatResultsReadByScipyEqualTheCsv PROPERTIES LABELS app
   PASS_REGULAR_EXPRESSION "mat results: all checks passed")
 target_compile_definitions(random_inputs_test

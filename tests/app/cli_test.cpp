@@ -322,8 +322,7 @@ TEST(CliWarnings, AnUndampedBeamWarnsOnceAndNamesTheRemediesThisModelOffers) {
   const std::string w = "warning: beam has no damping";
   ASSERT_THAT(o.err, HasSubstr(w));
   EXPECT_EQ(o.err.find(w), o.err.rfind(w));  // once
-  EXPECT_THAT(o.err, AllOf(HasSubstr("--set modes=4"), HasSubstr("--set quasi_static=1"),
-                           HasSubstr("--method genalpha")));
+  EXPECT_THAT(o.err, AllOf(HasSubstr("--set zeta=0.01"), HasSubstr("--method genalpha")));
   // a damped beam does not warn, nor does generalized-α (rho_inf < 1 damps the highest modes)
   for (const char* quiet : {"run ForceXZTorqueXZ --t-end 0.001 --out /dev/null",
                             "run FreeBeam --t-end 0.001 --method genalpha --dt 1e-5 "

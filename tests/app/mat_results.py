@@ -1,7 +1,8 @@
-"""tests/app/mat_results.py FLEXFRAME WORKDIR
+"""tests/app/mat_results.py FLEXFRAME WORKDIR SCENE
 
-The MAT v4 result file as an independent reader sees it: flexframe writes the same run as CSV and
-as .mat; scipy.io.loadmat reads the .mat, and its names and every value must equal the CSV's.
+The MAT v4 result file as an independent reader sees it: flexframe writes the same run of the
+thesis's first test, from its scene file, as CSV and as .mat; scipy.io.loadmat reads the .mat,
+and its names and every value must equal the CSV's.
 Then a run that fails part-way: its incomplete .mat must still be a readable file holding the
 rows the command says it kept. Prints "mat results: all checks passed" at the end.
 """
@@ -13,7 +14,7 @@ import sys
 import numpy as np
 import scipy.io
 
-exe, work = sys.argv[1], sys.argv[2]
+exe, work, scene = sys.argv[1], sys.argv[2], sys.argv[3]  # scene: ForceXZTorqueXZ.json
 os.makedirs(work, exist_ok=True)
 
 
@@ -41,7 +42,7 @@ def read_csv(path):
     return lines[0], np.array([[float(v) for v in row] for row in lines[1:]])
 
 
-model = ["run", "ForceXZTorqueXZ", "--t-end", "0.05", "--dt-out", "1e-3"]
+model = ["run", scene, "--t-end", "0.05", "--dt-out", "1e-3"]
 vars_ = ["--vars", "beam.frame_b.*", "beam.q[*]", "beam.E_el"]
 csv_path, mat = os.path.join(work, "r.csv"), os.path.join(work, "r.mat")
 run(*model, *vars_, "--out", csv_path)

@@ -1,11 +1,11 @@
 #!/bin/sh
-# tests/package/example_project.sh CMAKE BUILD_DIR EXAMPLES_DIR WORK_DIR [CXX_FLAGS]
+# tests/package/example_project.sh CMAKE BUILD_DIR EXAMPLES_DIR WORK_DIR LIBDIR [CXX_FLAGS]
 #
 # Installs the build in BUILD_DIR into WORK_DIR/prefix, checks what was installed, then
 # configures, builds and runs the user project EXAMPLES_DIR against that prefix alone. Prints
 # "example project: all checks passed" at the end; any failing step stops it with its reason.
 set -eu
-cmake=$1 build=$2 examples=$3 work=$4 flags=${5:-}
+cmake=$1 build=$2 examples=$3 work=$4 libdir=$5 flags=${6:-}
 fail() { echo "example project: $*" >&2; exit 1; }
 
 rm -rf "$work"
@@ -14,8 +14,9 @@ rm -rf "$work"
 prefix=$work/prefix
 
 # the package: config, version file, the umbrella header, and nothing of the solver's insides
-for f in lib/cmake/flexframe/flexframeConfig.cmake lib/cmake/flexframe/flexframeConfigVersion.cmake \
-         lib/cmake/flexframe/flexframeTargets.cmake include/flexframe/flexframe.hpp \
+for f in $libdir/cmake/flexframe/flexframeConfig.cmake \
+         $libdir/cmake/flexframe/flexframeConfigVersion.cmake \
+         $libdir/cmake/flexframe/flexframeTargets.cmake include/flexframe/flexframe.hpp \
          include/flexframe/version.hpp include/flexframe/core/dae.hpp \
          include/flexframe/components/dyn_beam.hpp include/flexframe/solver/ida_solver.hpp; do
   [ -f "$prefix/$f" ] || fail "the install has no $f"
@@ -30,7 +31,8 @@ done
 
 # a user project, configured against the prefix alone
 "$cmake" -S "$examples" -B "$work/build" -DCMAKE_PREFIX_PATH="$prefix" \
-  -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" ||
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-Wall -Wextra -Werror $flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="$flags" ||
   fail "configuring examples/ against $prefix failed"
 "$cmake" --build "$work/build" -j2 || fail "building examples/ failed"
 

@@ -12,11 +12,12 @@
 // it holds at least one row and removes it otherwise, so a run that fails during set-up leaves
 // the target and every other file as they were. Complete rows reach the disk at least once a
 // second of wall time, and the incomplete file is a valid file of its format at every such
-// moment. A target that exists and is not a regular file (/dev/stdout, a pipe) is written
-// directly.
+// moment. A target that exists and is not a regular file (a pipe), a symbolic link (/dev/stdout)
+// or anything under /dev or /proc is written directly.
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <functional>
 #include <memory>
@@ -75,8 +76,9 @@ class ResultWriter {
   const std::string& writing_path() const { return writing_; }
 
  protected:
-  /// Opens the incomplete file beside `path` for binary writing. @throws WriteError.
-  ResultWriter(const std::string& path, std::vector<int> columns);
+  /// Opens the incomplete file beside `path` for binary writing; `regular_only` refuses a target
+  /// that would be written in place (a pipe, a device, a link). @throws WriteError.
+  ResultWriter(const std::string& path, std::vector<int> columns, bool regular_only = false);
   /// Writes n bytes at the current position. @throws WriteError.
   void write(const void* data, std::size_t n);
   /// Called after each row: flushes once a second of wall time.
@@ -86,6 +88,8 @@ class ResultWriter {
   /// Closes and removes the incomplete file after a failure in a constructor, then rethrows.
   [[noreturn]] void abandon();
   [[noreturn]] void fail(const char* what, int err) const;
+  /// fclose, or fflush for the program's own stdout and stderr. @throws WriteError.
+  void close_file();
 
   std::FILE* file_ = nullptr;
   std::vector<int> columns_;
@@ -94,6 +98,7 @@ class ResultWriter {
   std::string path_, writing_;
   int rows_ = 0;
   bool committed_ = false;
+  bool borrowed_ = false;  // file_ is stdout or stderr
   std::chrono::steady_clock::time_point last_flush_;
 };
 
@@ -121,8 +126,11 @@ class CsvWriter : public ResultWriter {
 ///   dataInfo     int32 4 × n: (2, column, 0, -1) per variable, (0, 1, 0, -1) for time
 ///   data_1       double 1 × 2: the first and last time (no parameters are stored)
 ///   data_2       double (n) × rows: one column per output time, time in row 1
-/// little-endian. data_2 streams: each row() appends a column, and the header's column count
-/// (and data_1's last time) are rewritten at every flush, so the incomplete file is readable.
+/// little-endian. data_2 streams: the columns of each second go to the disk at a flush, followed
+/// by the header's column count and data_1's last time, so the incomplete file is readable
+/// after any flush (a write that fails part-way is cut back to the last whole column; a process
+/// killed outright may lose up to a second of rows). The target must be seekable: a pipe is
+/// refused.
 /// Written by this small writer rather than libmatio: matio writes MAT v4 only from a whole
 /// matrix in memory (its appending write, Mat_VarWriteAppend, is for HDF5-based MAT 7.3), and
 /// streaming is what keeps every row of a run that fails.
@@ -136,9 +144,12 @@ class MatWriter : public ResultWriter {
 
  private:
   void finish_header() override;
+  void write_counts();
   long data_1_at_ = 0, data_2_at_ = 0;  // file offsets of data_1's values and data_2's header
-  double t_first_ = 0.0, t_last_ = 0.0;
-  std::vector<double> column_;
+  long data_end_ = 0;                   // end of the last complete column on disk
+  std::int32_t on_disk_ = 0;            // columns there
+  double t_first_ = 0.0, t_last_ = 0.0, t_pending_ = 0.0;
+  std::vector<double> pending_;  // columns since the last flush, written by finish_header()
 };
 
 /// The writer for `path`'s format: `.mat` (any case) gives MatWriter, anything else CsvWriter.

@@ -51,8 +51,9 @@ struct SolverOptions {
   /// genalpha: spectral radius at infinite frequency, in [0, 1]. 1 damps nothing (the trapezoidal
   /// rule), 0 removes the highest modes within a step; second order for every value.
   double rho_inf = 0.9;
-  /// When set, called after every output with the time reached and the steps taken so far in
-  /// the run (for a progress display; it must not throw).
+  /// When set, called with the time reached and the steps taken so far in the run, after every
+  /// output and every 64 steps between them (for a progress display, which keeps its own pace;
+  /// it must not throw).
   std::function<void(double t, long steps)> progress;
 };
 

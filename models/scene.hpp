@@ -1,0 +1,33 @@
+// models/scene.hpp — scene files: a model written as JSON instead of C++ (docs/scene-format.md).
+//
+// A scene names its parameters (with defaults, units, ranges), its components (type, name,
+// parameters: numbers or expressions of the scene's parameters), its connections, the outputs it
+// records by default and its solver settings. load_scene() turns it into a ModelSpec, so that
+// `flexframe run scene.json`, `structure`, `static`, `params` and `--set` treat it as they treat
+// a named model. Every error names the file and the JSON path of what is wrong and says what is
+// expected: "beam.json:/components/2/params/L: must be > 0, got -1".
+#pragma once
+
+#include <string>
+
+#include "models/registry.hpp"
+
+namespace flexframe {
+
+/// Reads and checks the scene file at `path`. The returned spec's build() constructs the
+/// components from the parameter values it is given (defaults, or those of --set).
+/// @throws ModelError for a file that cannot be read or is not valid JSON, or a structure that
+///   is not a scene; ParameterError for a parameter declaration that is out of its own range.
+ModelSpec load_scene(const std::string& path);
+
+/// A registered model by name, or a scene by path (a name ending in `.json`), loaded once.
+/// @throws ModelError as find_model() and load_scene() do.
+const ModelSpec& find_model_or_scene(const std::string& name);
+
+/// Evaluates an expression of numbers, named values, + − * / ^, parentheses and the functions
+/// sin cos tan sqrt abs exp log (and the constant pi). `lookup` gives a name's value or returns
+/// false. @throws std::invalid_argument saying what is wrong, at which character.
+double evaluate_expression(const std::string& text,
+                           const std::function<bool(const std::string&, double&)>& lookup);
+
+}  // namespace flexframe
