@@ -1,7 +1,11 @@
 #include "models/scene.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -37,6 +41,7 @@ class ExpressionParser {
                    const std::function<bool(const std::string&, double&)>& lookup)
       : s_(text), lookup_(lookup) {}
   double parse() {
+    if (s_.size() > 10000) fail("an expression longer than 10000 characters");
     const double v = sum();
     skip();
     if (i_ != s_.size()) fail("unexpected '" + std::string(1, s_[i_]) + "'");
@@ -45,7 +50,9 @@ class ExpressionParser {
 
  private:
   [[noreturn]] void fail(const std::string& what) const {
-    throw std::invalid_argument(what + " at character " + std::to_string(i_ + 1) + " of '" + s_ +
+    // a long expression is shown by its start: the message stays one readable line
+    const std::string shown = s_.size() > 60 ? s_.substr(0, 57) + "..." : s_;
+    throw std::invalid_argument(what + " at character " + std::to_string(i_ + 1) + " of '" + shown +
                                 "'");
   }
   void skip() {
@@ -79,10 +86,19 @@ class ExpressionParser {
     }
   }
   double unary() {
+    const Depth d(*this);
     if (eat('-')) return -unary();
     if (eat('+')) return unary();
     return power();
   }
+  /// Nesting (parentheses, signs, powers) is limited, so that no expression overflows the stack.
+  struct Depth {
+    explicit Depth(ExpressionParser& p) : p_(p) {
+      if (++p_.depth_ > 200) p_.fail("an expression nested more than 200 deep");
+    }
+    ~Depth() { --p_.depth_; }
+    ExpressionParser& p_;
+  };
   double power() {
     const double base = atom();
     if (eat('^')) return std::pow(base, unary());  // right-associative, binds tighter than unary
@@ -138,6 +154,7 @@ class ExpressionParser {
   const std::string& s_;
   const std::function<bool(const std::string&, double&)>& lookup_;
   std::size_t i_ = 0;
+  int depth_ = 0;
 };
 
 }  // namespace
@@ -184,6 +201,14 @@ std::string type_name(const Json& v) {
 
 std::string joined_keys(const std::vector<std::string>& keys) {
   return join(keys, ", ");
+}
+
+/// Letters, digits and _, not starting with a digit, not empty.
+bool identifier(const std::string& s) {
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
 }
 
 /// Refuses keys of `obj` that are not in `allowed`, and missing `required` ones.
@@ -566,15 +591,21 @@ const std::map<std::string, Kind>& kinds() {
           p.count("segments", b.segments);
           if (p.has("modes")) {
             const Json& v = p["modes"];
-            if (v.is_string() && v.get<std::string>() == "auto")
-              b.modes = DynBeam::kAutoModes;
-            else
-              b.modes = static_cast<int>(p.r.number(v, p / "modes", Rule::kNonNegative));
-            if (b.modes != DynBeam::kAutoModes && b.modes < 0)
-              (p / "modes").bad_value("must be a whole number >= 0, or auto (-1)");
+            // "auto", or a value: -1 (a parameter's word auto) or a whole number of modes
+            const double m = v.is_string() && v.get<std::string>() == "auto"
+                                 ? DynBeam::kAutoModes
+                                 : p.r.number(v, p / "modes");
+            if (!(m == DynBeam::kAutoModes || (m >= 0 && m <= 1e6 && m == std::floor(m))))
+              (p / "modes")
+                  .bad_value("must be a whole number >= 0, or auto (-1), got " + exact_text(m));
+            b.modes = static_cast<int>(m);
           }
           p.number("f_max", b.f_max, Rule::kNonNegative);
           p.number("mode_tol", b.mode_tol, Rule::kPositive);
+          if (b.mode_tol != DynBeam::Params{}.mode_tol && b.modes != DynBeam::kAutoModes)
+            (p / "mode_tol")
+                .bad_value("applies to modes = auto only (modes = " + std::to_string(b.modes) +
+                           "), got " + exact_text(b.mode_tol));
           p.flag("quasi_static", b.quasi_static);
           if (p.has("q_start")) b.q_start = read_vector(p, "q_start");
           if (p.has("qd_start")) b.qd_start = read_vector(p, "qd_start");
@@ -633,10 +664,15 @@ ParamSpec read_param(const std::string& name, const Json& v, const Where& at) {
       (at / "words").fail("must be an object of word: value, e.g. {\"auto\": -1}");
     for (const auto& [word, value] : v["words"].items()) {
       if (!value.is_number()) (at / "words" / word).fail("must be a number");
+      if (!identifier(word))
+        (at / "words" / word).fail("a word must be an identifier, not a number");
       words.push_back({word, value.get<double>()});
     }
   }
   ParamSpec spec(name, num("value", 0.0), text("unit"), text("doc"), range, words);
+  for (const ParamSpec::Word& w : words)
+    if (!range.contains(w.value))
+      (at / "words" / w.word).bad_value(range.rule() + ", got " + exact_text(w.value));
   if (!range.contains(spec.value))
     (at / "value").bad_value(range.rule() + ", got " + exact_text(spec.value));
   return spec;
@@ -660,6 +696,8 @@ SolverOptions read_solver(const Json& v, const Where& at) {
   num("max_step", o.max_step);
   double steps = static_cast<double>(o.max_steps);
   num("max_steps", steps);
+  if (!(steps >= 1 && steps <= 1e15 && steps == std::floor(steps)))
+    (at / "max_steps").bad_value("must be a whole number from 1 to 1e15, got " + exact_text(steps));
   o.max_steps = static_cast<long>(steps);
   num("dt", o.dt);
   num("rho_inf", o.rho_inf);
@@ -776,16 +814,23 @@ void build_scene(const Json& scene, const std::string& file, Model& m, const Par
 }  // namespace
 
 ModelSpec load_scene(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw ModelError(path + ": cannot read the scene file: " +
+                     (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   std::ifstream in(path);
-  if (!in) throw ModelError(path + ": cannot read the scene file");
+  if (!in) throw ModelError(path + ": cannot read the scene file: " + std::strerror(errno));
   auto scene = std::make_shared<Json>();
   try {
     *scene = Json::parse(in);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // a syntax error, a number out of range, bad UTF-8
     std::string what = e.what();
-    const std::size_t colon = what.find("]: ");  // "[json.exception.parse_error.101] parse ..."
-    if (colon != std::string::npos) what = what.substr(colon + 3);
+    const std::size_t tag = what.find("] ");  // "[json.exception.parse_error.101] parse ..."
+    if (what.rfind("[json.exception", 0) == 0 && tag != std::string::npos)
+      what = what.substr(tag + 2);
     throw ModelError(path + ": not valid JSON: " + what);
+  } catch (const std::exception& e) {
+    throw ModelError(path + ": cannot read the scene file: " + e.what());
   }
   const Where root{&path, ""};
   check_keys(*scene, root, "a scene",
@@ -802,6 +847,12 @@ ModelSpec load_scene(const std::string& path) {
   if (scene->contains("name")) {
     if (!(*scene)["name"].is_string()) (root / "name").fail("must be a string");
     spec.name = (*scene)["name"].get<std::string>();
+    if (!identifier(spec.name))
+      (root / "name")
+          .fail(
+              "must be an identifier (letters, digits, _; not starting with a digit): it names "
+              "the default result file, got \"" +
+              spec.name + "\"");
   }
   if (scene->contains("description")) {
     if (!(*scene)["description"].is_string()) (root / "description").fail("must be a string");
@@ -812,6 +863,13 @@ ModelSpec load_scene(const std::string& path) {
     const Json& params = (*scene)["parameters"];
     if (!params.is_object()) (root / "parameters").fail("must be an object of name: declaration");
     for (const auto& [name, v] : params.items()) {
+      static const std::set<std::string> reserved = {"pi",   "sin", "cos", "tan",
+                                                     "sqrt", "abs", "exp", "log"};
+      if (!identifier(name) || reserved.count(name))
+        (root / "parameters")
+            .fail("'" + name +
+                  "' cannot be a parameter's name: it must be an identifier (letters, digits, _; "
+                  "not starting with a digit) other than pi and the functions");
       spec.params.push_back(read_param(name, v, root / "parameters" / name));
       names.push_back(name);
     }

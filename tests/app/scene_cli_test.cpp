@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "flexframe/core/results.hpp"
@@ -82,6 +83,30 @@ TEST(SceneCli, AScenePendulumRunsWithItsOutputsAndSetReachesItsParameters) {
   EXPECT_EQ(s.status, 0) << s.err;
 }
 
+TEST(SceneCli, AScenePathThatIsNotAFileIsAnInputError) {
+  const std::string dir = test::scratch(".json");
+  std::filesystem::create_directories(dir);
+  const test::CliOutput o = test::run_cli("run " + dir);
+  EXPECT_EQ(o.status, 2) << o.err;
+  EXPECT_THAT(o.err, HasSubstr(dir + ": cannot read the scene file: not a regular file"));
+  const test::CliOutput m = test::run_cli("run " + dir + "-missing.json");
+  EXPECT_EQ(m.status, 2) << m.err;
+  EXPECT_THAT(m.err, HasSubstr("no such file"));
+}
+
+TEST(SceneCli, TheThesisScenesTakeTheModalChoicesOfTheNamedModels) {
+  const std::string scene = kScenes + "ForceXZTorqueXZ.json";
+  // the parameter's word auto (-1) reaches the beam's modes, as for the named model
+  const test::CliOutput a = test::run_cli("structure " + scene + " --set modes=auto");
+  EXPECT_EQ(a.status, 0) << a.err;
+  EXPECT_THAT(a.out, HasSubstr("modal"));
+  // and mode_tol without modes = auto is refused, as the named model's modal_choice refuses it
+  const test::CliOutput t = test::run_cli("structure " + scene + " --set mode_tol=0.01");
+  EXPECT_EQ(t.status, 2) << t.err;
+  EXPECT_THAT(t.err, HasSubstr("/components/2/params/mode_tol: applies to modes = auto only"));
+  EXPECT_EQ(test::run_cli("structure ForceXZTorqueXZ --set mode_tol=0.01").status, 2);
+}
+
 TEST(SceneCli, TheShippedThesisScenesRunStaticAndStructure) {
   for (const char* name : {"ForceXZTorqueXZ", "TranslationY"}) {
     const std::string scene = kScenes + name + ".json";
@@ -116,7 +141,21 @@ TEST(SceneCli, AMalformedSceneGivesOneLineWithTheJsonPathAndWritesNoResult) {
        "/components/2/params/r_CM: must be an array of 3 numbers, got an array of 2"},
       {"parameter default out of its range", "\"value\": 1.0", "\"value\": 1000",
        "/parameters/L/value: must be a finite number from 0.001 to 100, got 1000"},
-      {"broken JSON", "\"components\": [", "\"components\": [[", "not valid JSON"},
+      {"broken JSON", "\"components\": [", "\"components\": [[", "not valid JSON: parse error"},
+      {"a number beyond double", "\"start\": 0.5", "\"start\": 1e400",
+       "not valid JSON: number overflow"},
+      {"an expression nested too deep", "\"-L\"",
+       "\"" + std::string(100000, '(') + "L" + std::string(100000, ')') + "\"",
+       "/components/2/params/r_CM/1: an expression longer than 10000 characters"},
+      {"an expression nested deep but short", "\"-L\"",
+       "\"" + std::string(300, '(') + "L" + std::string(300, ')') + "\"",
+       "/components/2/params/r_CM/1: an expression nested more than 200 deep"},
+      {"a name that is a path", "\"name\": \"ScenePendulum\"", "\"name\": \"../escaped\"",
+       "/name: must be an identifier"},
+      {"a parameter named pi", "\"parameters\": {\"L\"", "\"parameters\": {\"pi\"",
+       "/parameters: 'pi' cannot be a parameter's name"},
+      {"max_steps not whole", "\"t_end\": 1.0", "\"t_end\": 1.0, \"max_steps\": 2.5",
+       "/solver/max_steps: must be a whole number"},
   };
   for (const Malformed& c : cases) {
     SCOPED_TRACE(c.what);
