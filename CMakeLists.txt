@@ -8,6 +8,7 @@ option(FLEXFRAME_BUILD_TESTS "Build the tests (needs GoogleTest)" ${PROJECT_IS_T
 option(FLEXFRAME_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(FLEXFRAME_WERROR "Treat warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 option(FLEXFRAME_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FLEXFRAME_WITH_MPI "Let `flexframe sweep` run under mpirun (needs an MPI, e.g. libopenmpi-dev)" ON)
 # a sanitizer build brings its own flags (below) and keeps assertions: no default build type
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES
    AND NOT FLEXFRAME_SANITIZE)
@@ -61,6 +62,7 @@ endfunction()
 flexframe_library(core
   core/assembler.cpp
   core/component.cpp
+  core/result_reader.cpp
   core/results.cpp
   core/dae.cpp
   core/graph.cpp
@@ -170,9 +172,47 @@ endif()
 # ---- command line
 if(FLEXFRAME_BUILD_CLI)
   find_package(CLI11 REQUIRED)
+  find_package(Threads REQUIRED)
   add_executable(flexframe app/main.cpp app/bench.cpp app/cli_common.cpp app/fe_cli.cpp
-                           app/plot.cpp app/progress.cpp)
-  target_link_libraries(flexframe PRIVATE flexframe_models CLI11::CLI11)
+                           app/plot.cpp app/progress.cpp app/sweep.cpp app/view.cpp)
+  target_link_libraries(flexframe PRIVATE flexframe_models CLI11::CLI11 Threads::Threads)
+  # `flexframe view`: the viewer page with three.js (npm ci in viewer/, scripts/install-deps.sh)
+  # inlined at build time, carried by the program so that the pages it writes open offline
+  set(FLEXFRAME_THREE_JS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/node_modules/three/build/three.module.js)
+  if(EXISTS ${FLEXFRAME_THREE_JS})
+    set(page ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.html)
+    add_custom_command(OUTPUT ${page}
+      COMMAND ${CMAKE_COMMAND} -DTEMPLATE=${CMAKE_CURRENT_SOURCE_DIR}/viewer/template.html
+              -DVIEWER_JS=${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer.js
+              -DTHREE_JS=${FLEXFRAME_THREE_JS} -DOUT=${page}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/make-viewer-page.cmake
+      DEPENDS viewer/template.html viewer/viewer.js ${FLEXFRAME_THREE_JS}
+              viewer/node_modules/three/build/three.core.js cmake/make-viewer-page.cmake
+      COMMENT "Inlining three.js into the viewer page")
+    add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp
+      COMMAND ${CMAKE_COMMAND} -DINPUT=${page} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp
+              -DNAME=kViewerPage -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed-text.cmake
+      DEPENDS ${page} cmake/embed-text.cmake
+      COMMENT "Embedding the viewer page")
+    target_sources(flexframe PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
+    target_compile_definitions(flexframe PRIVATE FLEXFRAME_HAVE_VIEWER)
+    set(FLEXFRAME_HAVE_VIEWER ON)
+  else()
+    message(WARNING "flexframe: three.js not found at ${FLEXFRAME_THREE_JS}: `flexframe view` "
+                    "writes VTK only (run scripts/install-deps.sh, which runs npm ci in viewer/)")
+    set(FLEXFRAME_HAVE_VIEWER OFF)
+  endif()
+  # `flexframe sweep` under mpirun: OpenMPI (libopenmpi-dev) when found, else threads only
+  if(FLEXFRAME_WITH_MPI)
+    set(MPI_CXX_SKIP_MPICXX ON)  # the C API only, without the deprecated C++ bindings
+    find_package(MPI COMPONENTS CXX)
+  endif()
+  if(MPI_CXX_FOUND)
+    target_link_libraries(flexframe PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(flexframe PRIVATE FLEXFRAME_HAVE_MPI)
+  else()
+    message(STATUS "flexframe: no MPI (libopenmpi-dev): `flexframe sweep` runs in threads only")
+  endif()
   # an installed command line finds shared flexframe libraries beside it, in ../lib
   set_target_properties(flexframe PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   install(TARGETS flexframe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,5 +1,5 @@
 // app/main.cpp — the `flexframe` command line: list, params, run, structure, static, reference,
-// bench (app/bench.hpp), thesis.
+// bench (app/bench.hpp), sweep (app/sweep.hpp), plot, view (app/view.hpp), thesis.
 //
 // Exit codes (docs/errors.md): 0 done; 1 an internal error; 2 bad input (options, parameters,
 // model); 3 the solver failed; 4 a result could not be written; 5 out of memory; 128 + signal
@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -26,6 +27,8 @@
 #include "app/fe_cli.hpp"
 #include "app/plot.hpp"
 #include "app/progress.hpp"
+#include "app/sweep.hpp"
+#include "app/view.hpp"
 #include "flexframe/core/assembler.hpp"
 #include "flexframe/core/errors.hpp"
 #include "flexframe/core/results.hpp"
@@ -36,6 +39,7 @@
 #include "models/modal_reference.hpp"
 #include "models/registry.hpp"
 #include "models/scene.hpp"
+#include "models/thesis_reference.hpp"
 #include "models/thesis_report.hpp"
 
 namespace ff = flexframe;
@@ -166,7 +170,7 @@ int run(const RunArgs& a) {
   o.stop_request = &g_signal;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const auto out = ff::open_results(path, sel.names, std::move(sel.variables));
+  const auto out = ff::open_results(b.dae, path, std::move(sel));
   ff::ResultWriter& csv = *out;
   ValidityWarnings warnings(b.dae);
   ProgressLine progress(o.t_start, o.t_end, !a.quiet);
@@ -232,7 +236,7 @@ int solve_static(const StaticArgs& a) {
   std::unique_ptr<ff::ResultWriter> csv;
   if (!a.out.empty()) {
     ff::OutputSelection sel = ff::select_outputs(b.dae, a.vars, "--vars");
-    csv = ff::open_results(a.out, sel.names, std::move(sel.variables));
+    csv = ff::open_results(b.dae, a.out, std::move(sel));
   } else if (!a.vars.empty()) {
     throw ff::ParameterError("--vars selects the columns of --out FILE.csv; give --out too");
   }
@@ -339,35 +343,108 @@ int reference(const ReferenceArgs& a) {
   return kDone;
 }
 
-/// Figures like the thesis's 10–19, from the CSV files of `flexframe thesis`.
+/// The time column of a result file, or empty when it cannot be read (plot() then says why).
+std::vector<double> times_of(const std::string& csv) {
+  try {
+    return ff::read_results(csv).columns[0];
+  } catch (const ff::ParameterError&) {
+    return {};
+  }
+}
+
+/// The times of the last `count` local maxima of column `name` of `csv` (empty if fewer).
+std::vector<double> last_maxima_times(const std::string& csv, const std::string& name, int count) {
+  try {
+    const ff::ResultTable t = ff::read_results(csv);
+    const int k = t.find(name);
+    if (k < 0) return {};
+    const std::vector<double>&x = t.columns[k], &time = t.columns[0];
+    std::vector<double> at;
+    for (std::size_t i = 1; i + 1 < x.size(); ++i)
+      if (x[i] > x[i - 1] && x[i] >= x[i + 1]) at.push_back(time[i]);
+    if (static_cast<int>(at.size()) < count) return {};
+    return {at.end() - count, at.end()};
+  } catch (const ff::ParameterError&) {
+    return {};
+  }
+}
+
+/// Dymola's and Abaqus's values of a table as reference points: each component i (those with
+/// `use[i]`) at time `first` (the first amplitude) and at the run's last time (the steady state).
+std::vector<ff::PlotMarks> table_marks(const std::string& table, const ff::thesis::Pair& first,
+                                       const ff::thesis::Pair& steady, std::array<bool, 3> use,
+                                       double t_end) {
+  std::vector<ff::PlotMarks> marks{{"Dymola, table " + table, {}, {}, 6},
+                                   {"Abaqus, table " + table, {}, {}, 8}};
+  for (int i = 0; i < 3; ++i) {
+    if (!use[i]) continue;
+    for (int s = 0; s < 2; ++s) {
+      const ff::thesis::Row& a = s == 0 ? first.dymola : first.abaqus;
+      const ff::thesis::Row& b = s == 0 ? steady.dymola : steady.abaqus;
+      marks[s].x.insert(marks[s].x.end(), {ff::thesis::kFirstAmplitudeTime, t_end});
+      marks[s].y.insert(marks[s].y.end(), {a[i], b[i]});
+    }
+  }
+  return marks;
+}
+
+/// Figures like the thesis's 10–19, from the CSV files of `flexframe thesis`, with the Dymola
+/// and Abaqus values of its tables 4–6 as reference points.
 void plot_thesis(const std::string& dir) {
+  namespace th = ff::thesis;
   const std::vector<ff::PlotSeries> u = {
       {"beam.u_b[1]", "u_x"}, {"beam.u_b[2]", "u_y"}, {"beam.u_b[3]", "u_z"}};
-  const std::vector<ff::PlotSeries> th = {
+  const std::vector<ff::PlotSeries> rot = {
       {"beam.theta_b[1]", "rot_x"}, {"beam.theta_b[2]", "rot_y"}, {"beam.theta_b[3]", "rot_z"}};
-  auto one = [](const char* c, const char* t) { return std::vector<ff::PlotSeries>{{c, t}}; };
+  auto one = [](const std::string& c, const std::string& t) {
+    return std::vector<ff::PlotSeries>{{c, t}};
+  };
   std::vector<ff::Figure> figs;
   auto add = [&](const std::string& model, const std::string& fig, const std::string& title,
-                 const std::string& ylabel, const std::vector<ff::PlotSeries>& s) {
-    figs.push_back({dir + "/" + model + ".csv", dir + "/" + fig + ".svg", title, ylabel, s});
+                 const std::string& ylabel, const std::vector<ff::PlotSeries>& s,
+                 std::vector<ff::PlotMarks> marks = {}) {
+    figs.push_back({dir + "/" + model + ".csv", dir + "/" + fig + ".svg", title, ylabel, s, marks});
   };
+  auto end_of = [&](const std::string& model) {
+    const std::vector<double> t = times_of(dir + "/" + model + ".csv");
+    return t.empty() ? 0.0 : t.back();
+  };
+  const double t1 = end_of("ForceXZTorqueXZ"), t2 = end_of("ForceYGTorqueY");
   add("ForceXZTorqueXZ", "fig10_ForceXZTorqueXZ_translation",
-      "ForceXZTorqueXZ: frame_b relative to frame_a", "displacement [m]", u);
+      "ForceXZTorqueXZ: frame_b relative to frame_a", "displacement [m]", u,
+      table_marks("4", th::kTable4FirstTranslation, th::kTable4SteadyTranslation,
+                  {true, true, true}, t1));
   add("ForceXZTorqueXZ", "fig10_ForceXZTorqueXZ_rotation", "ForceXZTorqueXZ: frame_b rotation",
-      "rotation [rad]", th);
+      "rotation [rad]", rot,
+      table_marks("4", th::kTable4FirstRotation, th::kTable4SteadyRotation, {true, true, true},
+                  t1));
+  // table 5 gives y and z only
   add("ForceYGTorqueY", "fig11_ForceYGTorqueY_translation",
-      "ForceYGTorqueY: frame_b relative to frame_a", "displacement [m]", u);
+      "ForceYGTorqueY: frame_b relative to frame_a", "displacement [m]", u,
+      table_marks("5", th::kTable5FirstTranslation, th::kTable5SteadyTranslation,
+                  {false, true, true}, t2));
   add("ForceYGTorqueY", "fig11_ForceYGTorqueY_rotation", "ForceYGTorqueY: frame_b rotation",
-      "rotation [rad]", th);
+      "rotation [rad]", rot,
+      table_marks("5", th::kTable5FirstRotation, th::kTable5SteadyRotation, {false, true, true},
+                  t2));
   const char* dirs[3] = {"X", "Y", "Z"};
   for (int i = 0; i < 3; ++i) {
     const std::string m = std::string("Translation") + dirs[i];
     const std::string k = std::to_string(i + 1);
+    // table 6: the mean of the eight last maxima, drawn at the times of this run's last eight
+    std::vector<ff::PlotMarks> marks;
+    const std::vector<double> at =
+        last_maxima_times(dir + "/" + m + ".csv", "beam.u_b[" + k + "]", 8);
+    if (!at.empty())
+      marks = {{"Dymola, table 6 (mean of the last 8 maxima)", at,
+                std::vector<double>(at.size(), th::kTable6.dymola[i]), 6},
+               {"Abaqus, table 6 (mean of the last 8 maxima)", at,
+                std::vector<double>(at.size(), th::kTable6.abaqus[i]), 8}};
     add(m, "fig" + std::to_string(12 + 2 * i) + "_" + m + "_local",
-        m + ": local displacement of frame_b", "displacement [m]", u);
+        m + ": local displacement of frame_b", "displacement [m]", u, marks);
     add(m, "fig" + std::to_string(13 + 2 * i) + "_" + m + "_global",
         m + ": world motion of frame_b", "position [m]",
-        one(("beam.frame_b.r_0[" + k + "]").c_str(), ("r_0[" + k + "]").c_str()));
+        one("beam.frame_b.r_0[" + k + "]", "r_0[" + k + "]"));
   }
   add("ReactionForces", "fig18_ReactionForces", "ReactionForces: cut force on the beam at frame_a",
       "force [N]",
@@ -384,6 +461,48 @@ void plot_thesis(const std::string& dir) {
       std::cerr << "warning: no plot: " << err << "\n";
   }
   std::cout << drawn << " SVG figures in " << dir << "/\n";
+}
+
+/// The options of `plot`, as given.
+struct PlotArgs {
+  std::string results, out, title, ylabel;
+  std::vector<std::string> vars, vs;
+};
+
+/// `flexframe plot RESULTS VAR... [--vs OTHER]...`: the variables against time, every result
+/// file's over the first's.
+int plot_results(const PlotArgs& a) {
+  std::vector<ff::ResultTable> tables{ff::read_results(a.results)};
+  for (const std::string& other : a.vs) tables.push_back(ff::read_results(other));
+  ff::LinePlot p;
+  p.out =
+      a.out.empty() ? std::filesystem::path(a.results).replace_extension(".svg").string() : a.out;
+  if (p.out == a.results) throw ff::ParameterError("--out: would overwrite " + a.results);
+  const std::vector<int> chosen = tables[0].select(a.vars);
+  std::string names;
+  for (int k : chosen) names += (names.empty() ? "" : ", ") + tables[0].names[k];
+  p.title = a.title.empty() ? std::filesystem::path(a.results).filename().string() : a.title;
+  p.ylabel = a.ylabel.empty() ? (chosen.size() == 1 ? names : std::string("value")) : a.ylabel;
+  const bool several = tables.size() > 1;
+  for (std::size_t f = 0; f < tables.size(); ++f) {
+    const ff::ResultTable& t = tables[f];
+    const std::string file = std::filesystem::path(t.path).filename().string();
+    for (int k0 : chosen) {
+      const std::string& name = tables[0].names[k0];
+      const int k = t.find(name);
+      if (k < 0)
+        throw ff::ParameterError(t.path + ": has no variable " + name + " (which " + a.results +
+                                 " has); --vs compares the same variables");
+      p.curves.push_back(
+          {several ? name + " (" + file + ")" : name, t.columns[0], t.columns[k], f > 0});
+    }
+  }
+  const std::string err = ff::plot_lines(p);
+  if (!err.empty()) throw ff::WriteError(err);
+  std::cout << "wrote " << p.out << " (" << p.curves.size()
+            << (p.curves.size() == 1 ? " curve" : " curves") << " from " << tables.size()
+            << (tables.size() == 1 ? " file" : " files") << ": " << names << ")\n";
+  return kDone;
 }
 
 }  // namespace
@@ -531,6 +650,60 @@ int main(int argc, char** argv) {
                      "write the thesis beam's FE files to DIR instead (a worked example)");
   fe_cmd->add_option("--nelm", fea.beam_nelm, "elements of the exported beam (5)");
 
+  ff::cli::SweepArgs swa;
+  auto* sweep_cmd = app.add_subcommand(
+      "sweep",
+      "run a model over a grid of parameter values in parallel threads (and under mpirun -n N "
+      "across processes): one result per run and DIR/summary.csv");
+  sweep_cmd->add_option("MODEL", swa.run.model, "model name or scene.json")->required();
+  sweep_cmd
+      ->add_option("--set", swa.run.sets,
+                   "NAME=VALUE, NAME=A:B:N (N values from A to B) or NAME=V1,V2,...; every "
+                   "combination runs")
+      ->required();
+  sweep_cmd->add_option("--out", swa.out_dir, "folder for run_NNN.csv and summary.csv")->required();
+  sweep_cmd->add_option("--jobs", swa.jobs,
+                        "threads per process (default: the cores; 1 under mpirun)");
+  sweep_cmd->add_option("--format", swa.format, "csv (default) or mat");
+  sweep_cmd->add_option("--summary", swa.summary,
+                        "variables whose final value and largest |value| the summary gives");
+  sweep_cmd->add_option("--vars", swa.run.vars, "record only variables matching these patterns");
+  sweep_cmd->add_option("--t-end", swa.run.t_end, "end time [s]");
+  sweep_cmd->add_option("--dt-out", swa.run.dt_out, "output interval [s]");
+  sweep_cmd->add_option("--rtol", swa.run.rtol, "relative tolerance");
+  sweep_cmd->add_option("--atol", swa.run.atol, "absolute tolerance");
+  sweep_cmd->add_option("--method", swa.run.method, "ida, genalpha or rk4");
+  sweep_cmd->add_option("--dt", swa.run.dt, "step of genalpha and rk4 [s]");
+  sweep_cmd->add_option("--max-steps", swa.run.max_steps, "steps allowed per run");
+
+  ff::cli::ViewArgs va;
+  auto* view_cmd = app.add_subcommand(
+      "view",
+      "a result file as a 3-D animation: one HTML page that opens offline (beams from their "
+      "node outputs, bodies, frames; time slider, play/pause), and a VTK series for ParaView");
+  view_cmd->add_option("RESULTS", va.results, "result file of `run` (CSV or .mat)")->required();
+  view_cmd->add_option("--out", va.out, "page.html (default RESULTS with .html)");
+  view_cmd->add_option("--scale", va.scale,
+                       "magnification of the beams' deformation (1: true scale), e.g. 50");
+  view_cmd->add_option("--vtk", va.vtk,
+                       "also write DIR/RESULTS.pvd and one .vtp per frame (only these when "
+                       "--out is not given)");
+  view_cmd->add_option("--max-frames", va.max_frames,
+                       "rows shown at most, evenly spaced with the first and the last (600)");
+
+  PlotArgs pa;
+  auto* plot_cmd = app.add_subcommand(
+      "plot", "plot variables of a result file (CSV or .mat) against time, as SVG or PNG");
+  plot_cmd->add_option("RESULTS", pa.results, "result file of `run` (CSV or .mat)")->required();
+  plot_cmd->add_option("VAR", pa.vars, "variables, or patterns with '*', e.g. 'beam.u_b[*]'")
+      ->required();
+  plot_cmd->add_option("--vs", pa.vs,
+                       "another result file with the same variables, drawn dashed over the "
+                       "first (repeatable)");
+  plot_cmd->add_option("--out", pa.out, "FILE.svg or FILE.png (default RESULTS with .svg)");
+  plot_cmd->add_option("--title", pa.title, "title (default the file's name)");
+  plot_cmd->add_option("--ylabel", pa.ylabel, "label of the value axis, with its unit");
+
   std::string thesis_out = "thesis-out";
   auto* thesis_cmd = app.add_subcommand(
       "thesis", "the main job: run the thesis's seven tests and print its tables 4-6 beside ours");
@@ -573,6 +746,14 @@ int main(int argc, char** argv) {
       if (fea.folder.empty() && fea.export_folder.empty())
         throw ff::ParameterError("fe: give FOLDER, or --export-beam DIR");
       return fe_info(fea);
+    }
+    if (plot_cmd->parsed()) return plot_results(pa);
+    if (view_cmd->parsed()) return ff::cli::view(va);
+    if (sweep_cmd->parsed()) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      const int code = ff::cli::sweep(swa, &g_signal);
+      return code == 130 ? 128 + (g_signal ? g_signal : SIGINT) : code;
     }
     if (thesis_cmd->parsed()) {
       std::cout << ff::run_thesis(thesis_out).to_text();

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "flexframe/core/errors.hpp"
 #include "flexframe/core/results.hpp"
 
 namespace flexframe {
@@ -51,29 +53,142 @@ bool loggable(double v) {
 
 }  // namespace
 
-std::string plot(const Figure& fig) {
-  std::ifstream in(fig.csv);
-  std::string line;
-  if (!in || !std::getline(in, line)) return fig.csv + ": cannot read";
-  const auto names = split_csv_line(line);
+std::string AxisTicks::factor() const {
+  if (exponent == 0) return "";
+  static const char* const digits[10] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
+  std::string e;
+  for (char c : std::to_string(std::abs(exponent))) e += digits[c - '0'];
+  return std::string("×10") + (exponent < 0 ? "⁻" : "") + e;
+}
+
+AxisTicks axis_ticks(double lo, double hi) {
+  AxisTicks t;
+  if (!std::isfinite(lo) || !std::isfinite(hi)) lo = hi = 0.0;
+  if (lo > hi) std::swap(lo, hi);
+  const double magnitude = std::max(std::abs(lo), std::abs(hi));
+  // plain decimals from 0.01 up to 10⁴; beyond, values scaled by an engineering power of ten
+  if (magnitude > 0.0 && (magnitude < 1e-2 || magnitude >= 1e4))
+    t.exponent = 3 * static_cast<int>(std::floor(std::log10(magnitude) / 3.0));
+  double range = hi - lo;
+  if (!(range > 1e-12 * magnitude)) range = magnitude > 0.0 ? magnitude : 1.0;  // a constant
+  const double raw = range / 6.0;
+  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
+  const double mantissa = raw / decade;
+  t.step = (mantissa < 1.5 ? 1.0 : mantissa < 3.5 ? 2.0 : mantissa < 7.5 ? 5.0 : 10.0) * decade;
+  const double shown = t.step / std::pow(10.0, t.exponent);
+  t.decimals = std::max(0, -static_cast<int>(std::floor(std::log10(shown) + 1e-9)));
+  return t;
+}
+
+namespace {
+
+/// "set ytics …" and "set format y …" for the data range of one axis; `label` gains the factor.
+void axis_commands(std::ostringstream& script, char axis, double lo, double hi,
+                   const std::string& label) {
+  const AxisTicks t = axis_ticks(lo, hi);
+  const double scale = std::pow(10.0, t.exponent);
+  script << std::setprecision(17) << "set " << axis << "tics " << t.step / scale << "\n"
+         << "set format " << axis << " '%." << t.decimals << "f'\n"
+         << "set " << axis << "label "
+         << quote(label + (t.exponent ? " " + t.factor() : std::string())) << " noenhanced\n";
+}
+
+}  // namespace
+
+/// Strong colours that stay apart on white, in turn (gnuplot's sixth default is a pale yellow).
+constexpr std::array<const char*, 10> kPalette = {"#1f5fbf", "#d62728", "#2ca02c", "#9467bd",
+                                                  "#ff7f0e", "#8c564b", "#e377c2", "#17becf",
+                                                  "#555555", "#a0a020"};
+
+std::string line_plot_script(const LinePlot& p) {
+  const std::string ext = p.out.size() >= 4 ? p.out.substr(p.out.size() - 4) : std::string();
+  const bool png = ext == ".png" || ext == ".PNG";
+  if (!png && ext != ".svg" && ext != ".SVG")
+    throw ParameterError(p.out + ": a plot is written as .svg or .png");
+  double x_lo = HUGE_VAL, x_hi = -HUGE_VAL, y_lo = HUGE_VAL, y_hi = -HUGE_VAL;
+  auto take = [&](const std::vector<double>& x, const std::vector<double>& y) {
+    for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) {
+      if (!std::isfinite(x[i]) || !std::isfinite(y[i])) continue;
+      x_lo = std::min(x_lo, x[i]);
+      x_hi = std::max(x_hi, x[i]);
+      y_lo = std::min(y_lo, y[i]);
+      y_hi = std::max(y_hi, y[i]);
+    }
+  };
+  for (const PlotCurve& c : p.curves) take(c.x, c.y);
+  for (const PlotMarks& m : p.marks) take(m.x, m.y);
   std::ostringstream script;
-  script << "set terminal svg size 900,500 dynamic enhanced font 'sans,11'\n"
-         << "set output " << quote(fig.svg) << "\n"
-         << "set datafile separator ','\n"
-         << "set title " << quote(fig.title) << " noenhanced\n"
-         << "set xlabel 'time [s]'\nset ylabel " << quote(fig.ylabel) << "\n"
-         << "set grid\nset key outside right\nset format y '%.3g'\n"
-         << "plot ";
-  for (std::size_t k = 0; k < fig.series.size(); ++k) {
-    std::size_t column = 0;
-    for (std::size_t i = 0; i < names.size(); ++i)
-      if (names[i] == fig.series[k].column) column = i + 1;
-    if (column == 0) return fig.csv + ": no column " + fig.series[k].column;
-    script << (k ? ", " : "") << quote(fig.csv) << " using 1:" << column
-           << " every ::1 with lines lw 1.5 title " << quote(fig.series[k].title) << " noenhanced";
+  script << (png ? "set terminal pngcairo size 1200,700 enhanced font 'sans,11'\n"
+                 : "set terminal svg size 900,520 dynamic enhanced font 'sans,11'\n")
+         << "set output " << quote(p.out) << "\n"
+         << "set title " << quote(p.title) << " noenhanced\n"
+         << "set grid\nset key below\n"
+         // room at the ends, so that points at the first and last time are not on the border
+         << "set autoscale fix\nset offsets graph 0.01, graph 0.02, graph 0.04, graph 0.04\n";
+  if (x_lo > x_hi) x_lo = x_hi = y_lo = y_hi = 0.0;  // nothing finite: empty axes
+  const AxisTicks xt = axis_ticks(x_lo, x_hi), yt = axis_ticks(y_lo, y_hi);
+  axis_commands(script, 'x', x_lo, x_hi, p.xlabel);
+  axis_commands(script, 'y', y_lo, y_hi, p.ylabel);
+  const double xs = std::pow(10.0, -xt.exponent), ys = std::pow(10.0, -yt.exponent);
+  auto block = [&](const std::string& name, const std::vector<double>& x,
+                   const std::vector<double>& y) {
+    script << name << " << EOD\n" << std::setprecision(10);
+    for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) {
+      if (std::isfinite(x[i]) && std::isfinite(y[i]))
+        script << x[i] * xs << " " << y[i] * ys << "\n";
+      else
+        script << "\n";  // a gap in the line
+    }
+    script << "EOD\n";
+  };
+  std::vector<std::string> plots;
+  // the first result's curves first, the overlays after them, so that they are drawn on top
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t k = 0; k < p.curves.size(); ++k) {
+      const PlotCurve& c = p.curves[k];
+      if (c.overlay != (pass == 1)) continue;
+      const std::string name = "$c" + std::to_string(k);
+      block(name, c.x, c.y);
+      plots.push_back(name + " using 1:2 with lines lc rgb '" + kPalette[k % kPalette.size()] +
+                      "'" + (c.overlay ? " lw 1.6 dt (7,5)" : " lw 3") + " title " +
+                      quote(c.title) + " noenhanced");
+    }
+  for (std::size_t k = 0; k < p.marks.size(); ++k) {
+    const PlotMarks& m = p.marks[k];
+    const std::string name = "$m" + std::to_string(k);
+    block(name, m.x, m.y);
+    plots.push_back(name + " using 1:2 with points pt " + std::to_string(m.point) +
+                    " ps 1.5 lw 1.5 lc rgb 'black' title " + quote(m.title) + " noenhanced");
   }
+  if (plots.empty()) plots.push_back("NaN notitle");
+  script << "plot ";
+  for (std::size_t k = 0; k < plots.size(); ++k) script << (k ? ", \\\n  " : "") << plots[k];
   script << "\n";
-  return run_gnuplot(script.str(), fig.svg);
+  return script.str();
+}
+
+std::string plot_lines(const LinePlot& p) {
+  return run_gnuplot(line_plot_script(p), p.out);
+}
+
+std::string plot(const Figure& fig) {
+  ResultTable table;
+  try {
+    table = read_results(fig.csv);
+  } catch (const ParameterError& e) {
+    return e.what();
+  }
+  LinePlot p;
+  p.out = fig.svg;
+  p.title = fig.title;
+  p.ylabel = fig.ylabel;
+  for (const PlotSeries& s : fig.series) {
+    const int k = table.find(s.column);
+    if (k < 0) return fig.csv + ": no column " + s.column;
+    p.curves.push_back({s.title, table.columns[0], table.columns[k], false});
+  }
+  p.marks = fig.marks;
+  return plot_lines(p);
 }
 
 std::string plot_loglog(const LogLogChart& chart) {

@@ -1,4 +1,5 @@
-// app/plot.hpp — line plots of CSV columns as SVG, drawn by gnuplot (Debian's gnuplot-nox).
+// app/plot.hpp — line plots of results and log-log charts as SVG or PNG, drawn by gnuplot
+// (Debian's gnuplot-nox).
 #pragma once
 
 #include <string>
@@ -6,6 +7,52 @@
 
 namespace flexframe {
 
+/// One curve of a line plot.
+struct PlotCurve {
+  std::string title;
+  std::vector<double> x, y;
+  /// A curve of a second result drawn over the first's (`--vs`): dashed and thinner, so that
+  /// where the two coincide both stay visible.
+  bool overlay = false;
+};
+
+/// Reference points (e.g. a published table's values), drawn as open symbols over the curves.
+struct PlotMarks {
+  std::string title;
+  std::vector<double> x, y;
+  int point = 6;  ///< gnuplot point type (6: open circle, 8: open triangle)
+};
+
+/// Curves against time with reference points; `out` ending in .svg or .png.
+struct LinePlot {
+  std::string out, title, xlabel = "time [s]", ylabel;
+  std::vector<PlotCurve> curves;
+  std::vector<PlotMarks> marks;
+};
+
+/// Tick marks of one axis in one format: every label of the axis has the same number of
+/// decimals, and a range too small or too large for plain decimals is shown scaled by 10^exponent
+/// (a multiple of 3), which the axis label states.
+struct AxisTicks {
+  double step = 1.0;  ///< between ticks, unscaled
+  int exponent = 0;   ///< values are shown divided by 10^exponent
+  int decimals = 0;   ///< of every label
+  /// "×10⁻³" for exponent −3, "" for 0.
+  std::string factor() const;
+};
+
+/// Ticks for data in [lo, hi]: about six steps of 1, 2 or 5 times a power of ten.
+AxisTicks axis_ticks(double lo, double hi);
+
+/// The gnuplot script that draws `p` (for tests; plot_lines runs it).
+/// @throws ParameterError for an output that is neither .svg nor .png.
+std::string line_plot_script(const LinePlot& p);
+
+/// Writes p.out through gnuplot.
+/// @return empty on success, else why not (gnuplot missing or failed, nothing to draw).
+std::string plot_lines(const LinePlot& p);
+
+/// A thesis figure: columns of one CSV result against time, with reference points.
 struct PlotSeries {
   std::string column;  ///< CSV header name, e.g. "beam.u_b[2]"
   std::string title;   ///< legend
@@ -14,6 +61,7 @@ struct PlotSeries {
 struct Figure {
   std::string csv, svg, title, ylabel;
   std::vector<PlotSeries> series;
+  std::vector<PlotMarks> marks;
 };
 
 /// Writes fig.svg from fig.csv against its time column.

@@ -36,6 +36,18 @@ RayleighDamping RayleighDamping::material(double zeta, double f) {
   return d;
 }
 
+FlexibleData::Nodes beam_nodes(const BeamSpec& b) {
+  // node 1 is clamped to frame_a; node k + 1 (k >= 1) has the dofs 6·(k − 1) .. 6·(k − 1) + 5
+  FlexibleData::Nodes nodes;
+  const int count = b.nelm + 1;
+  for (int k = 0; k < count; ++k) nodes.x0.emplace_back(b.L * k / b.nelm, 0.0, 0.0);
+  nodes.shape.resize(6 * count, 6 * b.nelm);
+  std::vector<Eigen::Triplet<double>> ones;
+  for (int i = 0; i < 6 * b.nelm; ++i) ones.emplace_back(6 + i, i, 1.0);
+  nodes.shape.setFromTriplets(ones.begin(), ones.end());
+  return nodes;
+}
+
 std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const BeamSpec& b,
                                               const RayleighDamping& damping,
                                               bool exact_torque_port, bool stiffening) {
@@ -56,6 +68,7 @@ std::shared_ptr<const FlexibleData> beam_data(const std::string& owner, const Be
   data->u_b = {last, last + 1, last + 2};
   data->theta_b = {last + 3, last + 4, last + 5};
   data->exact_torque_port = exact_torque_port;
+  data->nodes = beam_nodes(b);
   data->prepare(owner);
   return data;
 }
@@ -183,5 +196,19 @@ DynBeam::DynBeam(const std::string& name, const Params& p, Modal body)
       frequencies_(std::move(body.frequencies)),
       choice_(std::move(body.choice)),
       quasi_static_(body.quasi_static) {}
+
+std::vector<std::string> DynBeam::derived_output_names() const {
+  std::vector<std::string> names = FlexibleBody::derived_output_names();
+  names.insert(names.end(), {"shape.height", "shape.width"});
+  return names;
+}
+
+void DynBeam::derived_outputs(const Eval<double>& x, double* out) const {
+  FlexibleBody::derived_outputs(x, out);
+  const std::size_t nodes = 9 * data().nodes.x0.size() * static_cast<std::size_t>(segments());
+  const CrossSection& c = beam_.section;
+  out[nodes] = std::sqrt(12.0 * c.I_z / c.A);
+  out[nodes + 1] = std::sqrt(12.0 * c.I_y / c.A);
+}
 
 }  // namespace flexframe

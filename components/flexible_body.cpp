@@ -57,6 +57,9 @@ void FlexibleData::prepare(const std::string& owner) {
   if (inv.Gr.size() == 0) inv.Gr = Eigen::MatrixXd::Zero(3, n);
   if (inv.Gr.rows() != 3 || inv.Gr.cols() != n) fail("Gr must be 3 x N");
   if (C.rows() != n || C.cols() != n) fail("C must be N x N");
+  if (!nodes.x0.empty() && (nodes.shape.rows() != 6 * static_cast<Eigen::Index>(nodes.x0.size()) ||
+                            nodes.shape.cols() != n))
+    fail("nodes.shape must be 6·K x N for K nodes");
   for (int k = 0; k < 9; ++k)
     if (inv.US[k].size() != n || inv.Skl[k].rows() != n || inv.Skl[k].cols() != n)
       fail("US_kl must be 1 x N and S_kl N x N");
@@ -397,6 +400,41 @@ void FlexibleBody::check_solution(const Eval<double>& x, std::vector<std::string
 std::string FlexibleBody::large_rotation_remedy(int needed) const {
   return "split it with the parameter segments (--set segments=n, n >= " + std::to_string(needed) +
          " here)";
+}
+
+std::vector<std::string> FlexibleBody::derived_output_names() const {
+  std::vector<std::string> names;
+  const FlexibleData::Nodes& nodes = p_.data->nodes;
+  for (int j = 0; j < p_.segments && !nodes.x0.empty(); ++j) {
+    const std::string seg = p_.segments > 1 ? "segment[" + std::to_string(j + 1) + "]." : "";
+    for (std::size_t k = 0; k < nodes.x0.size(); ++k) {
+      const std::string node = seg + "node[" + std::to_string(k + 1) + "].";
+      for (const char* what : {"r_0", "u_0", "theta_0"})
+        for (int i = 1; i <= 3; ++i) names.push_back(node + what + "[" + std::to_string(i) + "]");
+    }
+  }
+  return names;
+}
+
+void FlexibleBody::derived_outputs(const Eval<double>& x, double* out) const {
+  const FlexibleData::Nodes& nodes = p_.data->nodes;
+  const int n = p_.data->inv.n;
+  Eigen::VectorXd q(n);
+  for (int j = 0; j < p_.segments && !nodes.x0.empty(); ++j) {
+    // the segment's frame_a: the body's, or the joint before it
+    const FrameValues<double> a = frame_values(x, j == 0 ? frame_a.local() : joints_[j - 1]);
+    const Segment& s = segments_[static_cast<std::size_t>(j)];
+    for (int i = 0; i < n; ++i) q[i] = x(Var{s.q.local + i});
+    const Eigen::VectorXd d = nodes.shape * q;
+    const Mat3d to_world = a.T.transpose();
+    for (std::size_t k = 0; k < nodes.x0.size(); ++k) {
+      const Eigen::Index r = 6 * static_cast<Eigen::Index>(k);
+      const Vec3d u = to_world * d.segment<3>(r), th = to_world * d.segment<3>(r + 3);
+      const Vec3d p = a.r_0 + to_world * nodes.x0[k] + u;
+      for (const Vec3d* v : {&p, &u, &th})
+        for (int i = 0; i < 3; ++i) *out++ = (*v)(i);
+    }
+  }
 }
 
 }  // namespace flexframe

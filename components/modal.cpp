@@ -488,6 +488,7 @@ std::shared_ptr<const FlexibleData> reduce_to_modes(const FlexibleData& full,
   if (full.inv.Gr.size() != 0) inv.Gr = full.inv.Gr * phi;
   data->C = reduced(full.C, phi, true);
   for (int k = 0; k < 3; ++k) data->KG[k] = reduced(full.KG[k], phi, true);
+  if (!full.nodes.x0.empty()) data->nodes.shape = full.nodes.shape * phi;  // the nodes follow
   data->u_b = {0, 1, 2};
   data->theta_b = {3, 4, 5};
   data->prepare(owner);

@@ -3,6 +3,7 @@
 #include <Eigen/SparseCholesky>
 #include <cmath>
 
+#include "flexframe/components/dyn_beam.hpp"
 #include "flexframe/core/errors.hpp"
 #include "flexframe/core/text.hpp"
 
@@ -23,6 +24,7 @@ std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, co
   // beam is clamped at frame_a): LDLᵀ in the natural order fills nothing outside the band, so
   // memory and time stay linear in nelm
   Eigen::MatrixXd Kc = full.K.bottomRightCorner(6, 6);
+  Eigen::MatrixXd follow(ni, 6);
   if (ni > 0) {
     const SparseMatrixd Kii = full.K.topLeftCorner(ni, ni);
     const Eigen::MatrixXd Kib = full.K.topRightCorner(ni, 6);
@@ -30,7 +32,8 @@ std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, co
     if (ldlt.info() != Eigen::Success)
       throw ParameterError(owner + ".K: the interior stiffness is not positive definite (nelm " +
                            std::to_string(b.nelm) + "); check E, G and the section");
-    Kc -= Kib.transpose() * ldlt.solve(Kib);
+    follow = -ldlt.solve(Kib);  // the interior's static response to frame_b's dofs
+    Kc -= Kib.transpose() * -follow;
   }
   Kc = 0.5 * (Kc + Kc.transpose());
   auto data = std::make_shared<FlexibleData>();
@@ -48,6 +51,12 @@ std::shared_ptr<const FlexibleData> stiff_beam_data(const std::string& owner, co
   data->u_b = {0, 1, 2};
   data->theta_b = {3, 4, 5};
   data->massless = true;
+  // the nodes: the interior follows frame_b's six dofs statically, [follow; I]
+  Eigen::MatrixXd to_full = Eigen::MatrixXd::Zero(n, 6);
+  to_full.topRows(ni) = follow;
+  to_full.bottomRows(6).setIdentity();
+  data->nodes = beam_nodes(b);
+  data->nodes.shape = data->nodes.shape * sparse_from_dense(to_full);
   data->prepare(owner);
   return data;
 }

@@ -1425,6 +1425,14 @@ void Assembler::outputs(const Model& model, Dae& dae) {
       dae.output_names_.push_back(dae.full_names_[v]);
       dae.output_vars_.push_back(v);
     }
+  for (const auto& owned : model.components()) {  // derived outputs, computed at rows
+    const Component& c = *owned;
+    const std::vector<std::string> names = c.derived_output_names();
+    if (names.empty()) continue;
+    dae.derived_slots_.emplace_back(static_cast<int>(slot_of.at(&c) - dae.slots_.data()),
+                                    static_cast<int>(dae.derived_names_.size()));
+    for (const std::string& n : names) dae.derived_names_.push_back(c.name() + "." + n);
+  }
   for (std::size_t k = 0; k < dae.output_names_.size(); ++k)
     dae.aliases_.emplace_back(dae.output_names_[k], dae.output_vars_[k]);
   std::sort(dae.aliases_.begin(), dae.aliases_.end());

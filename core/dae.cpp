@@ -213,6 +213,19 @@ void Dae::check_solution(const double* y, Workspace& ws,
   }
 }
 
+void Dae::derived_outputs(const double* y, double* out, Workspace& ws) const {
+  for (const auto& [slot, first] : derived_slots_) {
+    const Slot& s = slots_[static_cast<std::size_t>(slot)];
+    for (std::size_t j = 0; j < s.global.size(); ++j) {  // y is full: no substitution
+      ws.y[j] = y[s.global[j]];
+      ws.yp[j] = 0.0;
+    }
+    const Eval<double> x(ws.y.data(), ws.yp.data(), 0.0,
+                         scratch_of(ws.scratch, ws.scratch_doubles));
+    s.component->derived_outputs(x, out + first);
+  }
+}
+
 void Dae::jacobian(double t, double cj, const double* y, const double* yp, double* values,
                    Workspace& ws) const {
   // with assigned unknowns, the components' derivatives go into the extended Jacobian first

@@ -92,6 +92,16 @@ OutputSelection select_outputs(const Dae& dae, const std::vector<std::string>& p
     out.names.push_back(n);
     out.variables.push_back(dae.output_variables()[k]);
   }
+  for (std::size_t k = 0; k < dae.derived_names().size(); ++k) {  // computed at each row
+    const std::string& n = dae.derived_names()[k];
+    bool keep = patterns.empty();
+    for (std::size_t p = 0; p < patterns.size(); ++p)
+      if (glob_match(patterns[p], n)) keep = used[p] = true;
+    if (!keep) continue;
+    out.names.push_back(n);
+    out.variables.push_back(dae.full_size() + static_cast<int>(k));
+    out.derived = true;
+  }
   for (std::size_t p = 0; p < patterns.size(); ++p) {
     if (used[p]) continue;
     // examples from this model: its first output and its last frame position
@@ -220,7 +230,7 @@ void CsvWriter::put(double v) {
   line_.append(buf, ec == std::errc() ? end : buf);
 }
 
-void CsvWriter::row(double t, const double* y) {
+void CsvWriter::write_row(double t, const double* y) {
   line_.clear();
   char buf[32];
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, t, std::chars_format::general, 15);
@@ -317,7 +327,7 @@ MatWriter::~MatWriter() {
   }
 }
 
-void MatWriter::row(double t, const double* y) {
+void MatWriter::write_row(double t, const double* y) {
   if (rows() == 0) t_first_ = t;
   t_pending_ = t;
   pending_.push_back(t);
@@ -368,10 +378,29 @@ std::unique_ptr<ResultWriter> open_results(const std::string& path,
   return std::make_unique<CsvWriter>(path, names, std::move(columns));
 }
 
+std::unique_ptr<ResultWriter> open_results(const Dae& dae, const std::string& path,
+                                           OutputSelection selection) {
+  auto writer = open_results(path, selection.names, std::move(selection.variables));
+  if (selection.derived) {
+    // a row's derived outputs after its unknowns, in buffers the writer owns
+    struct Rows {
+      Dae::Workspace ws;
+      std::vector<double> y;
+    };
+    auto rows = std::make_shared<Rows>(Rows{dae.make_workspace(), {}});
+    rows->y.resize(static_cast<std::size_t>(dae.full_size()) + dae.derived_names().size());
+    writer->extend_rows([&dae, rows](const double* y) {
+      std::copy(y, y + dae.full_size(), rows->y.begin());
+      dae.derived_outputs(y, rows->y.data() + dae.full_size(), rows->ws);
+      return static_cast<const double*>(rows->y.data());
+    });
+  }
+  return writer;
+}
+
 std::unique_ptr<ResultWriter> write_results(const Dae& dae, const std::string& path,
                                             const std::vector<std::string>& patterns) {
-  OutputSelection s = select_outputs(dae, patterns);
-  return open_results(path, s.names, std::move(s.variables));
+  return open_results(dae, path, select_outputs(dae, patterns));
 }
 
 }  // namespace flexframe

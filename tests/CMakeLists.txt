@@ -33,6 +33,7 @@ flexframe_test(components fe_body)
 flexframe_test(components geometric_stiffness)
 flexframe_test(components stiff_beam)
 flexframe_test(components fixed_rotation)
+flexframe_test(components node_outputs)
 flexframe_test(models reduction)
 flexframe_test(models pendulum)
 flexframe_test(models default_tolerance)
@@ -83,14 +84,60 @@ if(NOT FLEXFRAME_BUILD_CLI)
   message(STATUS "flexframe: FLEXFRAME_BUILD_CLI is OFF, so the command-line tests are not built")
   return()
 endif()
-foreach(name cli bad_input random_inputs validity_cli method_cli bench_cli fe_cli scene_cli)
+foreach(name cli bad_input random_inputs validity_cli method_cli bench_cli fe_cli scene_cli
+             plot_cli sweep_cli view_cli)
   flexframe_test(app ${name})
   target_compile_definitions(${name}_test PRIVATE FLEXFRAME_EXE="$<TARGET_FILE:flexframe>")
   add_dependencies(${name}_test flexframe)
 endforeach()
-foreach(name fe_cli scene_cli)
+# axis_ticks and line_plot_script on their own, besides the command
+target_sources(plot_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/app/plot.cpp)
+# the grid (parse_sweep_set, sweep_grid) on its own, besides the command
+target_sources(sweep_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/app/sweep.cpp
+                                      ${PROJECT_SOURCE_DIR}/app/cli_common.cpp)
+target_link_libraries(sweep_cli_test PRIVATE Threads::Threads)
+# beam_samples on its own, besides the command
+target_sources(view_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/app/view.cpp
+                                     ${PROJECT_SOURCE_DIR}/app/cli_common.cpp)
+foreach(name fe_cli scene_cli sweep_cli)
   target_compile_definitions(${name}_test PRIVATE FLEXFRAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# `mpirun -n 2 flexframe sweep` against the threaded sweep. Root (as CI runs) must be allowed
+# explicitly by OpenMPI. In a sanitizer build OpenMPI's own allocations, which it keeps until
+# exit, are not counted as leaks of ours (tests/app/lsan-openmpi.supp); the suppressions match
+# only with full stacks (OpenMPI has no frame pointers: fast_unwind_on_malloc=0).
+if(MPI_CXX_FOUND)
+  add_test(NAME SweepUnderMpirunEqualsTheThreadedSweep
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/app/sweep_mpi.sh $<TARGET_FILE:flexframe>
+            ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/sweep-mpi)
+  set_tests_properties(SweepUnderMpirunEqualsTheThreadedSweep PROPERTIES LABELS app TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "sweep mpi: all checks passed"
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/app/lsan-openmpi.supp")
+else()
+  # seen in ctest's report as skipped, not silently absent
+  add_test(NAME SweepUnderMpirunEqualsTheThreadedSweep
+    COMMAND sh -c "echo 'built without MPI (libopenmpi-dev): nothing to test'; exit 77")
+  set_tests_properties(SweepUnderMpirunEqualsTheThreadedSweep PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+# `flexframe view` in headless Chromium (Debian's chromium, driven by playwright-core from npm)
+# and its VTK series read back (tests/viewer/view_test.sh)
+find_program(FLEXFRAME_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+find_program(FLEXFRAME_NODE node)
+find_program(FLEXFRAME_CHROMIUM chromium)
+if(FLEXFRAME_HAVE_VIEWER AND FLEXFRAME_NODE AND FLEXFRAME_CHROMIUM)
+  add_test(NAME ViewerPageAnimatesInHeadlessChromium
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/view_test.sh $<TARGET_FILE:flexframe>
+            ${FLEXFRAME_NODE} ${FLEXFRAME_DEBIAN_PYTHON3} ${PROJECT_SOURCE_DIR}
+            ${PROJECT_BINARY_DIR}/viewer_page.html ${CMAKE_CURRENT_BINARY_DIR}/viewer-test)
+  set_tests_properties(ViewerPageAnimatesInHeadlessChromium PROPERTIES LABELS app TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "view test: all checks passed"
+    ENVIRONMENT "FLEXFRAME_CHROMIUM=${FLEXFRAME_CHROMIUM}")
+else()
+  # seen in ctest's report as skipped, not silently absent
+  add_test(NAME ViewerPageAnimatesInHeadlessChromium
+    COMMAND sh -c "echo 'needs the viewer page (npm ci in viewer/), node and chromium: run scripts/install-deps.sh'; exit 77")
+  set_tests_properties(ViewerPageAnimatesInHeadlessChromium PROPERTIES SKIP_RETURN_CODE 77)
+endif()
 # MAT v4 results read by an independent reader, scipy.io.loadmat. Debian's python3-scipy belongs
 # to Debian's /usr/bin/python3; a python3 earlier in PATH (pyenv's, a venv's) may lack it.
 find_program(FLEXFRAME_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)

@@ -281,6 +281,12 @@ TEST(Cli, ThesisPrintsTheTablesAndDrawsTheFigures) {
   EXPECT_THAT(o.out, AllOf(HasSubstr("Table 4 first amplitude"), HasSubstr("Table 5 steady state"),
                            HasSubstr("Table 6"), HasSubstr("12 SVG figures")));
   EXPECT_THAT(slurp(dir + "/fig10_ForceXZTorqueXZ_translation.svg"), HasSubstr("<svg"));
+  // the published values as reference points beside flexframe's curves
+  EXPECT_THAT(slurp(dir + "/fig10_ForceXZTorqueXZ_translation.svg"),
+              AllOf(HasSubstr("Dymola, table 4"), HasSubstr("Abaqus, table 4")));
+  EXPECT_THAT(slurp(dir + "/fig11_ForceYGTorqueY_rotation.svg"),
+              AllOf(HasSubstr("Dymola, table 5"), HasSubstr("Abaqus, table 5")));
+  EXPECT_THAT(slurp(dir + "/fig14_TranslationY_local.svg"), HasSubstr("Abaqus, table 6"));
   EXPECT_THAT(slurp(dir + "/ForceYGTorqueY.csv"), HasSubstr("beam.u_b[2]"));
 }
 

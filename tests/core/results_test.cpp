@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -143,6 +144,95 @@ TEST(Results, OpenResultsChoosesTheFormatByTheExtension) {
     EXPECT_EQ(bytes.rfind("time,x\n", 0) == 0, std::string(name).find(".csv") != std::string::npos)
         << name;
   }
+}
+
+TEST(ResultReader, GivesBackExactlyWhatEitherWriterWrote) {
+  // values the CSV must keep exactly (shortest exact decimal) and the MAT file bit for bit
+  const std::vector<double> values = {0.1, -1.0 / 3.0, 6.02214076e23, 5e-324, -0.0, 1e300};
+  for (const char* name : {"round_trip.csv", "round_trip.mat"}) {
+    const std::string path = temp(name);
+    {
+      auto w = open_results(path, {"a", "R.T[1,2]"}, {0, 1});
+      for (std::size_t i = 0; i + 1 < values.size(); i += 2) w->row(0.25 * i, &values[i]);
+      w->commit();
+    }
+    const ResultTable t = read_results(path);
+    ASSERT_EQ(t.names, (std::vector<std::string>{"time", "a", "R.T[1,2]"})) << name;
+    ASSERT_EQ(t.rows(), 3u) << name;
+    for (std::size_t r = 0; r < 3; ++r) {
+      EXPECT_EQ(t.columns[0][r], 0.5 * static_cast<double>(r)) << name;
+      EXPECT_EQ(t.columns[1][r], values[2 * r]) << name << " row " << r;
+      EXPECT_EQ(t.columns[2][r], values[2 * r + 1]) << name << " row " << r;
+      EXPECT_EQ(std::signbit(t.columns[1][r]), std::signbit(values[2 * r])) << name;
+    }
+    EXPECT_EQ(t.select({"R.*"}), (std::vector<int>{2}));
+    EXPECT_THROW((void)t.select({"b*"}), ParameterError);
+  }
+}
+
+/// A MAT v4 matrix: header, name, values (as `bytes` of the element type).
+std::string mat_matrix(std::int32_t type, std::int32_t rows, std::int32_t cols, const char* name,
+                       const std::string& bytes) {
+  const std::int32_t h[5] = {type, rows, cols, 0, static_cast<std::int32_t>(std::strlen(name) + 1)};
+  return std::string(reinterpret_cast<const char*>(h), sizeof h) +
+         std::string(name, std::strlen(name) + 1) + bytes;
+}
+
+template <class T>
+std::string raw(std::initializer_list<T> v) {
+  std::string out;
+  for (T x : v) out.append(reinterpret_cast<const char*>(&x), sizeof x);
+  return out;
+}
+
+TEST(ResultReader, ReadsDymolasUntransposedLayoutWithParametersAndNegatedAliases) {
+  // binNormal: one string per row; dataInfo n × 4; data_2 rows × variables, single precision.
+  // Variables: time; m, a parameter (data_1 column 2); x (data_2 column 2); y = −x.
+  std::string aclass(4 * 11, ' ');
+  const char* rows[4] = {"Atrajectory", "1.1", "", "binNormal"};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < static_cast<int>(std::strlen(rows[r])); ++c) aclass[c * 4 + r] = rows[r][c];
+  std::string names(4 * 4, ' ');  // 4 names of 4 characters, stored column by column
+  const char* n[4] = {"time", "m", "x", "y"};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < static_cast<int>(std::strlen(n[r])); ++c) names[c * 4 + r] = n[r][c];
+  // dataInfo column-major, n × 4: the matrices, then the signed columns, then two more fields
+  const std::string info = raw<std::int32_t>({0, 1, 2, 2, 1, 2, 2, -2, 0, 0, 0, 0, -1, 0, 0, 0});
+  const std::string data1 = raw<double>({0.0, 1.0, 2.0, 2.0});  // 2 × 2: rows (t, m) at both ends
+  const std::string data2 = raw<float>({0.0f, 0.5f, 1.0f, 10.0f, 20.0f, 30.0f});  // 3 × 2
+  const std::string bytes =
+      mat_matrix(51, 4, 11, "Aclass", aclass) + mat_matrix(51, 4, 4, "name", names) +
+      mat_matrix(20, 4, 4, "dataInfo", info) + mat_matrix(0, 2, 2, "data_1", data1) +
+      mat_matrix(10, 3, 2, "data_2", data2);
+  const std::string path = temp("dymola_normal.mat");
+  std::ofstream(path, std::ios::binary) << bytes;
+  const ResultTable t = read_results(path);
+  ASSERT_EQ(t.names, (std::vector<std::string>{"time", "m", "x", "y"}));
+  EXPECT_EQ(t.columns[0], (std::vector<double>{0.0, 0.5, 1.0}));
+  EXPECT_EQ(t.columns[1], (std::vector<double>{2.0, 2.0, 2.0}));
+  EXPECT_EQ(t.columns[2], (std::vector<double>{10.0, 20.0, 30.0}));
+  EXPECT_EQ(t.columns[3], (std::vector<double>{-10.0, -20.0, -30.0}));
+  // cut short: an error naming the file, not a crash
+  std::ofstream(path, std::ios::binary) << bytes.substr(0, bytes.size() - 5);
+  EXPECT_THROW((void)read_results(path), ParameterError);
+}
+
+TEST(ResultReader, RefusesWhatIsNotAResultFileAndSaysWhere) {
+  const std::string path = temp("not_results.csv");
+  std::ofstream(path) << "time,x\n0,1\n0.5,abc\n";
+  try {
+    (void)read_results(path);
+    FAIL();
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("line 3, column 2 (x): not a number: 'abc'"),
+              std::string::npos)
+        << e.what();
+  }
+  std::ofstream(path) << "time,x\n0,1,2\n";
+  EXPECT_THROW((void)read_results(path), ParameterError);
+  std::ofstream(path) << "t,x\n0,1\n";
+  EXPECT_THROW((void)read_results(path), ParameterError);
+  EXPECT_THROW((void)read_results(temp("no_such_file.mat")), ParameterError);
 }
 
 }  // namespace

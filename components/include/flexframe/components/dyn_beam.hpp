@@ -99,6 +99,11 @@ class DynBeam : public FlexibleBody {
   /// A modal beam's normal-mode frequencies with frame_b held [Hz] (empty for the full beam).
   const Eigen::VectorXd& mode_frequencies() const { return frequencies_; }
   void describe(std::vector<std::string>& lines) const override;
+  /// FlexibleBody's node outputs, then shape.height and shape.width [m]: the rectangle with the
+  /// section's A, I_z and I_y (h = √(12·I_z/A) along y, w = √(12·I_y/A) along z; the section
+  /// itself for a rectangle), how `flexframe view` draws it.
+  std::vector<std::string> derived_output_names() const override;
+  void derived_outputs(const Eval<double>& x, double* out) const override;
 
  private:
   DynBeam(const std::string& name, const Params& p, Modal body);
@@ -111,6 +116,10 @@ class DynBeam : public FlexibleBody {
 /// The dofs `quasi_static` condenses in a beam (or segment) of nelm elements: the axial u and
 /// the torsion θx of the interior nodes 2 .. nelm, indices into beam_invariants' q.
 std::vector<int> quasi_static_dofs(int nelm);
+
+/// The nodes of a beam of nelm elements along frame_a's x axis, as FlexibleData::nodes: node 1
+/// at x = 0 (clamped to frame_a), node k + 1 with the full beam's dofs 6·(k − 1) .. 6·(k − 1) + 5.
+FlexibleData::Nodes beam_nodes(const BeamSpec& b);
 
 /// The FlexibleData of a beam (or of one segment): invariants, damping, frame_b at the last node,
 /// and with `stiffening` the geometric stiffness matrices KG.

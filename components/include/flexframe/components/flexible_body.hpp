@@ -130,6 +130,14 @@ struct FlexibleData {
   /// The body has no inertia at all (m = 0, every mass invariant zero: a StiffBeam). At a node
   /// of loads only it then takes the massless form (FlexibleBody::massless_equations).
   bool massless = false;
+  /// The body's nodes, for drawing it (FlexibleBody's derived outputs node[k].r_0, .u_0,
+  /// .theta_0): their undeformed positions in frame_a, and `shape` (6·K × N), the map from q to
+  /// each node k's displacement (rows 6k .. 6k + 2) and small rotation (6k + 3 .. 6k + 5), in
+  /// frame_a. Empty: no nodes to show (an FE body from files).
+  struct Nodes {
+    std::vector<Vec3d> x0;
+    SparseMatrixd shape;
+  } nodes;
   /// Geometric stiffness per unit load parameter (N × N each; all empty = none): the elastic
   /// equations gain K_G·q with K_G = N_b·KG[0] + α_x·KG[1] + (ω_y² + ω_z²)·KG[2], where N_b is
   /// the x component of frame_b's force on the body, α = T_a·(a_0 − g) and ω frame_a's angular
@@ -193,6 +201,12 @@ class FlexibleBody : public ComponentBase<FlexibleBody> {
   int segments() const { return p_.segments; }
   /// Warns when a segment's elastic rotation |θ_b| exceeds kRotationLimit.
   void check_solution(const Eval<double>& x, std::vector<std::string>& warnings) const override;
+  /// With FlexibleData::nodes: each node k = 1..K's position node[k].r_0[1..3] [m], displacement
+  /// node[k].u_0[1..3] [m] and small rotation node[k].theta_0[1..3] [rad] from its undeformed
+  /// place in frame_a, all resolved in world (segment[j].node[k]… per segment when n > 1, each
+  /// relative to its own frame_a).
+  std::vector<std::string> derived_output_names() const override;
+  void derived_outputs(const Eval<double>& x, double* out) const override;
   /// One segment's products at a time: kScratchPerDof·N scalars, kScratchDoublesPerDof·N doubles.
   ScratchSize scratch_size() const override;
   /// What a user does about a rotation too large for the linear beam: "" names `segments`

@@ -58,6 +58,16 @@ class RigidBody : public ComponentBase<RigidBody> {
   explicit RigidBody(const std::string& name);
   const char* type() const override { return "RigidBody"; }
   bool has_root_start() const override { return !p_.start.is_default(); }
+  /// cm.r_0[1..3]: the centre of mass in world [m], and m [kg] (for `flexframe view`): derived
+  /// outputs, computed where results are written.
+  std::vector<std::string> derived_output_names() const override {
+    return {"cm.r_0[1]", "cm.r_0[2]", "cm.r_0[3]", "m"};
+  }
+  void derived_outputs(const Eval<double>& x, double* out) const override {
+    const Vec3d cm = x.r_0(frame_a) + x.T(frame_a).transpose() * p_.mass.r_CM;
+    for (int i = 0; i < 3; ++i) out[i] = cm(i);
+    out[3] = p_.mass.m;
+  }
 
   Frame frame_a{this, "frame_a", /*optional=*/true};  // a free body may stand alone
 
@@ -90,6 +100,15 @@ class BodyShape : public ComponentBase<BodyShape> {
   BodyShape(const std::string& name, const Params& p);
   explicit BodyShape(const std::string& name);
   const char* type() const override { return "BodyShape"; }
+  /// cm.r_0[1..3] and m, as RigidBody's (for `flexframe view`).
+  std::vector<std::string> derived_output_names() const override {
+    return {"cm.r_0[1]", "cm.r_0[2]", "cm.r_0[3]", "m"};
+  }
+  void derived_outputs(const Eval<double>& x, double* out) const override {
+    const Vec3d cm = x.r_0(frame_a) + x.T(frame_a).transpose() * p_.mass.r_CM;
+    for (int i = 0; i < 3; ++i) out[i] = cm(i);
+    out[3] = p_.mass.m;
+  }
   bool has_root_start() const override { return !p_.start.is_default(); }
 
   Frame frame_a{this, "frame_a", /*optional=*/true};

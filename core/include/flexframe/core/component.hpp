@@ -305,6 +305,13 @@ class Component {
   /// rows, a static equilibrium), never while solving.
   virtual void check_solution(const Eval<double>& /*x*/,
                               std::vector<std::string>& /*warnings*/) const {}
+  /// Outputs computed from a solution only where results are written: not unknowns of the DAE,
+  /// so they cost nothing while solving (a beam's node positions, for `flexframe view`). Names
+  /// relative to the component, Modelica-style ("node[2].r_0[1]"); fixed once declare() ran.
+  virtual std::vector<std::string> derived_output_names() const { return {}; }
+  /// Their values at the solution x, as for check_solution (y' and time are zero), into out
+  /// (one per name).
+  virtual void derived_outputs(const Eval<double>& /*x*/, double* /*out*/) const {}
   /// The scratch space one evaluation (residual, dense_jacobian, check_solution) needs; the Eval
   /// it is given carries at least this much. Evaluation state lives there, never in mutable
   /// members, so that a const component (and a const Dae) can be evaluated by several threads.

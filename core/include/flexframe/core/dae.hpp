@@ -134,6 +134,13 @@ class Dae {
   const std::vector<std::string>& output_names() const { return output_names_; }
   const std::vector<int>& output_variables() const { return output_vars_; }
 
+  /// Derived outputs (Component::derived_output_names): computed from a full y where results are
+  /// written, not solved for. An output index v >= full_size() (OutputSelection::variables)
+  /// means derived output v − full_size().
+  const std::vector<std::string>& derived_names() const { return derived_names_; }
+  /// The derived outputs at the solution y (full_size()) into out (derived_names().size()).
+  void derived_outputs(const double* y, double* out, Workspace& ws) const;
+
   /// Component::check_solution of every component at the solution y (full_size()): appends each
   /// warning with the component that raised it. Gathers into ws; for outputs, not for solving.
   void check_solution(const double* y, Workspace& ws,
@@ -257,6 +264,8 @@ class Dae {
   std::vector<double> start_;
   std::vector<int> col_start_, row_index_;
   std::vector<std::string> output_names_;
+  std::vector<std::string> derived_names_;
+  std::vector<std::pair<int, int>> derived_slots_;  // (slot, first derived output) per component
   std::vector<int> output_vars_;
   std::vector<std::pair<std::string, int>> aliases_;  ///< sorted alias name -> variable
   int max_local_ = 0, max_eq_ = 0;

@@ -37,14 +37,16 @@ std::string incomplete_path(const std::string& path);
 /// Glob match with '*' (any run of characters) and '?' (one character).
 bool glob_match(const std::string& pattern, const std::string& text);
 
-/// The outputs a selection keeps: their names and their indices into the full y.
+/// The outputs a selection keeps: their names and their indices into the full y, extended by
+/// the derived outputs (an index v >= Dae::full_size() is derived output v − full_size()).
 struct OutputSelection {
   std::vector<std::string> names;
   std::vector<int> variables;
+  bool derived = false;  ///< some are derived outputs: open_results(dae, …) computes them
 };
 
-/// The outputs of `dae` (Dae::output_names) matching one of `patterns` ('*' and '?' globs), in
-/// the Dae's order; all of them when `patterns` is empty.
+/// The outputs of `dae` (Dae::output_names, then Dae::derived_names) matching one of `patterns`
+/// ('*' and '?' globs), in the Dae's order; all of them when `patterns` is empty.
 /// @throws ParameterError for a pattern that matches nothing, naming it as `what` '<pattern>'
 /// and showing names this model has.
 OutputSelection select_outputs(const Dae& dae, const std::vector<std::string>& patterns,
@@ -58,9 +60,15 @@ class ResultWriter {
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
 
-  /// Appends the values at time t: y[columns[k]] for each selected column.
+  /// Appends the values at time t: y[columns[k]] for each selected column (of y extended by
+  /// extend_rows(), when set).
   /// @throws WriteError when the system refuses the data (disk full, I/O error).
-  virtual void row(double t, const double* y) = 0;
+  void row(double t, const double* y) { write_row(t, extend_ ? extend_(y) : y); }
+  /// Each row's y passes through `extend` first (the derived outputs appended: open_results
+  /// with a Dae).
+  void extend_rows(std::function<const double*(const double*)> extend) {
+    extend_ = std::move(extend);
+  }
   /// Hands every complete row to the system; the file is valid as it stands. @throws WriteError.
   void flush();
   /// Closes the file and renames it to the target. @throws WriteError.
@@ -76,6 +84,8 @@ class ResultWriter {
   const std::string& writing_path() const { return writing_; }
 
  protected:
+  /// The format's row(): y already extended.
+  virtual void write_row(double t, const double* y) = 0;
   /// Opens the incomplete file beside `path` for binary writing; `regular_only` refuses a target
   /// that would be written in place (a pipe, a device, a link). @throws WriteError.
   ResultWriter(const std::string& path, std::vector<int> columns, bool regular_only = false);
@@ -93,6 +103,7 @@ class ResultWriter {
 
   std::FILE* file_ = nullptr;
   std::vector<int> columns_;
+  std::function<const double*(const double*)> extend_;
 
  private:
   std::string path_, writing_;
@@ -112,9 +123,9 @@ class CsvWriter : public ResultWriter {
   /// @throws WriteError naming the path and the system's reason if it cannot be created.
   CsvWriter(const std::string& path, const std::vector<std::string>& names,
             std::vector<int> columns);
-  void row(double t, const double* y) override;
 
  private:
+  void write_row(double t, const double* y) override;
   void put(double v);
   std::string line_;
 };
@@ -140,9 +151,9 @@ class MatWriter : public ResultWriter {
   MatWriter(const std::string& path, const std::vector<std::string>& names,
             std::vector<int> columns, const std::vector<std::string>& descriptions = {});
   ~MatWriter() override;
-  void row(double t, const double* y) override;
 
  private:
+  void write_row(double t, const double* y) override;
   void finish_header() override;
   void write_counts();
   long data_1_at_ = 0, data_2_at_ = 0;  // file offsets of data_1's values and data_2's header
@@ -157,11 +168,36 @@ std::unique_ptr<ResultWriter> open_results(const std::string& path,
                                            const std::vector<std::string>& names,
                                            std::vector<int> columns);
 
+/// The writer for a selection of `dae`'s outputs (select_outputs): computes the derived outputs
+/// of each row when the selection has some. The Dae must outlive the writer.
+std::unique_ptr<ResultWriter> open_results(const Dae& dae, const std::string& path,
+                                           OutputSelection selection);
+
 /// The outputs of `dae` selected by `patterns` (select_outputs: the same selection as the
 /// command line's --vars), written to `path` as CSV or MAT by its extension.
 /// @throws ParameterError for a pattern that matches nothing; WriteError if the file cannot be
 /// created.
 std::unique_ptr<ResultWriter> write_results(const Dae& dae, const std::string& path,
                                             const std::vector<std::string>& patterns = {});
+
+/// A result file read back (read_results): `time` and every variable as whole columns.
+struct ResultTable {
+  std::string path;
+  std::vector<std::string> names;            ///< names[0] is "time"
+  std::vector<std::vector<double>> columns;  ///< one per name, each rows() long
+  std::size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
+  /// Index of a variable by name, or -1.
+  int find(const std::string& name) const;
+  /// The names (without time) matching one of `patterns` ('*' and '?' globs), in the file's
+  /// order; every pattern must match. @throws ParameterError naming the pattern, the file and
+  /// names it does have.
+  std::vector<int> select(const std::vector<std::string>& patterns) const;
+};
+
+/// Reads a result file of either format (by extension: `.mat` MAT v4, otherwise CSV), as
+/// written by CsvWriter and MatWriter, including an incomplete one; also MAT v4 files of Dymola
+/// and OpenModelica (binTrans or binNormal, double or single precision, parameters in data_1).
+/// @throws ParameterError naming the file and what is wrong with it.
+ResultTable read_results(const std::string& path);
 
 }  // namespace flexframe
