@@ -13,14 +13,23 @@
 
 #include "flexframe/core/errors.hpp"
 #include "flexframe/core/results.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 
 namespace {
 
+/// A gnuplot single-quoted string. Control characters (a line break would end the command and
+/// start another: a name in a MAT file may hold any byte) become blanks.
 std::string quote(const std::string& s) {
   std::string q = "'";
-  for (char c : s) q += (c == '\'' ? std::string("''") : std::string(1, c));
+  for (char c : s) {
+    if (c == '\'') {
+      q += "''";
+    } else {
+      q += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? ' ' : c;
+    }
+  }
   return q + "'";
 }
 
@@ -132,10 +141,11 @@ std::string line_plot_script(const LinePlot& p) {
   const double xs = std::pow(10.0, -xt.exponent), ys = std::pow(10.0, -yt.exponent);
   auto block = [&](const std::string& name, const std::vector<double>& x,
                    const std::vector<double>& y) {
-    script << name << " << EOD\n" << std::setprecision(10);
+    script << name << " << EOD\n";
     for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) {
+      // every digit: a small change on a large offset (1.0000057 ± 1e-9) must stay drawn
       if (std::isfinite(x[i]) && std::isfinite(y[i]))
-        script << x[i] * xs << " " << y[i] * ys << "\n";
+        script << exact_text(x[i] * xs) << " " << exact_text(y[i] * ys) << "\n";
       else
         script << "\n";  // a gap in the line
     }

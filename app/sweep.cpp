@@ -119,7 +119,8 @@ namespace {
 
 /// What one run gave, as its row of the summary.
 struct RunRecord {
-  int code = -1;  ///< exit code of the run alone (0 done); -1 not run
+  int code = -1;         ///< exit code of the run alone (0 done); -1 not run
+  bool written = false;  ///< its result file was opened (and is kept, complete or not)
   std::string status = "not run";
   long steps = 0;
   double wall = 0.0;
@@ -158,6 +159,13 @@ Ranks start_ranks() {
   MPI_Comm_rank(MPI_COMM_WORLD, &r.rank);
   MPI_Comm_size(MPI_COMM_WORLD, &r.size);
   r.mpi = true;
+  if (r.size != launched_copies()) {
+    MPI_Finalize();
+    throw ParameterError("sweep: the launcher started " + std::to_string(launched_copies()) +
+                         " copies, but MPI sees " + std::to_string(r.size) +
+                         " (an mpiexec of another MPI than the one flexframe was built with?): "
+                         "each copy would run every combination");
+  }
   return r;
 #else
   throw ParameterError(
@@ -248,6 +256,7 @@ RunRecord run_one(const ModelSpec& spec, const std::vector<std::pair<std::string
     std::vector<int> tabled;
     for (const std::string& name : summary) tabled.push_back(dae.find(name));
     const auto out = open_results(dae, path, std::move(sel));
+    rec.written = true;
     const SolverStats stats = simulate(dae, options, [&](double t, const double* y, const double*) {
       out->row(t, y);
       for (std::size_t k = 0; k < tabled.size(); ++k) {
@@ -314,6 +323,13 @@ int sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop_request) {
         number_option("--jobs", a.jobs, "a whole number from 1 to 1024",
                       [](double v) { return v >= 1.0 && v <= 1024.0 && v == std::floor(v); }));
   std::filesystem::create_directories(a.out_dir);
+  if (ranks.rank == 0)
+    for (const auto& entry : std::filesystem::directory_iterator(a.out_dir))
+      if (entry.path().filename().string().rfind("run_", 0) == 0) {
+        std::cerr << "warning: " << a.out_dir
+                  << "/ already holds run_* files; those this sweep does not write stay\n";
+        break;
+      }
   const int width = std::max(3, static_cast<int>(std::to_string(grid.size()).size()));
   auto file_of = [&](std::size_t k) {
     std::ostringstream s;
@@ -338,6 +354,7 @@ int sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop_request) {
   const std::string host = host_name();
   auto worker = [&] {
     for (std::size_t i = next++; i < mine.size(); i = next++) {
+      if (stop_request && *stop_request) break;  // interrupted: the rest stay "not run"
       const std::size_t k = mine[i];
       records[k] =
           run_one(spec, sets[k], options, a.run.vars, a.summary, a.out_dir + "/" + file_of(k));
@@ -367,7 +384,8 @@ int sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop_request) {
     // a failed run's status says where it stopped; its steps are not known exactly
     line << "," << csv_field(r.status) << "," << (r.code == 0 ? std::to_string(r.steps) : "") << ","
          << (r.code == 0 ? file_of(k)
-             : std::filesystem::exists(a.out_dir + "/" + incomplete_path(file_of(k)))
+             // a writer keeps its file only when it holds a row
+             : r.written && std::filesystem::exists(a.out_dir + "/" + incomplete_path(file_of(k)))
                  ? incomplete_path(file_of(k))
                  : std::string());
     for (std::size_t s = 0; s < a.summary.size(); ++s)

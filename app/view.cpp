@@ -1,5 +1,6 @@
 #include "app/view.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -109,6 +110,8 @@ FrameColumns frame_columns(const ResultTable& t, const std::string& name) {
 
 struct BeamColumns {
   std::string name;  // "beam" or "beam.segment[2]"
+  std::string base;  // the component, "beam"
+  int segment = 1;
   std::vector<Vec3Columns> r, u, theta;
   FrameColumns frame;  // its tangent frame: frame_a, or the joint before the segment
   const std::vector<double>*height = nullptr, *width = nullptr;
@@ -198,6 +201,140 @@ int per_element(std::size_t nodes) {
   return std::clamp(static_cast<int>(400 / std::max<std::size_t>(nodes - 1, 1)), 1, 8);
 }
 
+/// x ↦ A·x + b.
+struct Affine {
+  Mat3d A = Mat3d::Identity();
+  Vec3d b = Vec3d::Zero();
+  Vec3d operator()(const Vec3d& x) const { return A * x + b; }
+  /// this ∘ m: m first.
+  Affine then(const Affine& m) const { return {A * m.A, A * m.b + b}; }
+  /// For a rotation A.
+  Affine inverse() const { return {A.transpose(), -(A.transpose() * b)}; }
+};
+
+/// The rotation by the rotation vector v (Rodrigues).
+Mat3d rotation(const Vec3d& v) {
+  const double angle = v.norm();
+  if (angle < 1e-300) return Mat3d::Identity();
+  return Eigen::AngleAxisd(angle, v / angle).toRotationMatrix();
+}
+
+/// Which components meet at which of the model's nodes (frames with the same trajectory).
+struct Connections {
+  std::vector<std::string> components;                  // rigid ones first, then beams
+  std::map<std::string, std::vector<int>> ends;         // component -> its frames (into all_frames)
+  std::vector<std::string> frame_component, frame_end;  // per frame: "body", "frame_a"
+  std::vector<std::vector<int>> node;                   // per node: its frames
+  std::vector<int> frame_node;
+  std::map<std::string, std::vector<std::size_t>> segments;  // beam -> its segments, in order
+};
+
+Connections connections(const std::vector<FrameColumns>& all_frames, const std::vector<int>& group,
+                        const std::vector<BeamColumns>& beams) {
+  Connections c;
+  for (std::size_t i = 0; i < beams.size(); ++i) c.segments[beams[i].base].push_back(i);
+  for (auto& [base, list] : c.segments)
+    std::sort(list.begin(), list.end(),
+              [&](std::size_t a, std::size_t b) { return beams[a].segment < beams[b].segment; });
+  std::vector<std::string> rigid, flexible;
+  for (std::size_t f = 0; f < all_frames.size(); ++f) {
+    const std::string& n = all_frames[f].name;
+    const std::size_t dot = n.rfind('.');
+    const std::string comp = dot == std::string::npos ? n : n.substr(0, dot);
+    c.frame_component.push_back(comp);
+    c.frame_end.push_back(dot == std::string::npos ? "" : n.substr(dot + 1));
+    if (!c.ends.count(comp)) (c.segments.count(comp) ? flexible : rigid).push_back(comp);
+    c.ends[comp].push_back(static_cast<int>(f));
+    const int g = group[f];
+    if (static_cast<int>(c.node.size()) <= g) c.node.resize(static_cast<std::size_t>(g) + 1);
+    c.node[static_cast<std::size_t>(g)].push_back(static_cast<int>(f));
+    c.frame_node.push_back(g);
+  }
+  c.components = rigid;
+  c.components.insert(c.components.end(), flexible.begin(), flexible.end());
+  return c;
+}
+
+/// Where each part is drawn at one row: the rigid motion added to its true place.
+struct Placement {
+  std::map<std::string, Affine> of_component;
+  std::vector<Affine> segment;  // per beam segment (index into beams)
+  std::vector<Affine> frame;    // per node
+  const Affine& component(const std::string& name) const {
+    static const Affine identity;
+    const auto it = of_component.find(name);
+    return it == of_component.end() ? identity : it->second;
+  }
+};
+
+Placement placement(const Connections& c, const std::vector<BeamColumns>& beams, std::size_t r,
+                    double scale) {
+  Placement p;
+  p.segment.assign(beams.size(), Affine{});
+  p.frame.assign(c.node.size(), Affine{});
+  // per beam: the map its segments' magnified ends make, M_1 ∘ … ∘ M_j after segment j, where
+  // M moves the segment's tip from its true pose to its magnified one
+  std::map<std::string, std::vector<Affine>> prefix;
+  for (const auto& [base, list] : c.segments) {
+    std::vector<Affine>& pre = prefix[base];
+    pre.push_back(Affine{});
+    for (std::size_t i : list) {
+      const BeamColumns& b = beams[i];
+      const Vec3d tip = b.r.back().at(r), u = b.u.back().at(r), th = b.theta.back().at(r);
+      Affine m;
+      m.A = rotation((scale - 1.0) * th);
+      m.b = tip + (scale - 1.0) * u - m.A * tip;
+      pre.push_back(pre.back().then(m));
+    }
+  }
+  // the transform at one end (frame) of a component placed by `whole`
+  auto at_end = [&](const std::string& comp, const std::string& end, const Affine& whole) {
+    const auto it = prefix.find(comp);
+    if (it == prefix.end() || end == "frame_a") return whole;
+    if (end == "frame_b") return whole.then(it->second.back());
+    if (end.rfind("joint[", 0) == 0) {  // after segment j
+      const std::size_t j = static_cast<std::size_t>(std::atoi(end.c_str() + 6));
+      if (j < it->second.size()) return whole.then(it->second[j]);
+    }
+    return whole;
+  };
+  std::vector<std::pair<std::string, Affine>> queue;
+  auto enter = [&](const std::string& comp, const std::string& end, const Affine& there) {
+    if (p.of_component.count(comp)) return;
+    Affine whole = there;
+    const auto it = prefix.find(comp);
+    if (it != prefix.end() && end == "frame_b") whole = there.then(it->second.back().inverse());
+    p.of_component[comp] = whole;
+    queue.emplace_back(comp, whole);
+  };
+  for (const std::string& root : c.components) {
+    enter(root, "frame_a", Affine{});
+    while (!queue.empty()) {
+      const auto [comp, whole] = queue.back();
+      queue.pop_back();
+      const auto ends = c.ends.find(comp);
+      if (ends == c.ends.end()) continue;
+      for (int f : ends->second) {
+        const Affine here = at_end(comp, c.frame_end[static_cast<std::size_t>(f)], whole);
+        for (int g : c.node[static_cast<std::size_t>(c.frame_node[static_cast<std::size_t>(f)])])
+          enter(c.frame_component[static_cast<std::size_t>(g)],
+                c.frame_end[static_cast<std::size_t>(g)], here);
+      }
+    }
+  }
+  for (const auto& [base, list] : c.segments)
+    for (std::size_t j = 0; j < list.size(); ++j)
+      p.segment[list[j]] = p.component(base).then(prefix[base][j]);
+  // a node is drawn where its first frame's component puts that frame
+  for (std::size_t g = 0; g < c.node.size(); ++g) {
+    const int f = c.node[g].front();
+    p.frame[g] = at_end(c.frame_component[static_cast<std::size_t>(f)],
+                        c.frame_end[static_cast<std::size_t>(f)],
+                        p.component(c.frame_component[static_cast<std::size_t>(f)]));
+  }
+  return p;
+}
+
 Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
   Scene sc;
   // beams: X.node[k].r_0[1] (X = "beam" or "beam.segment[j]")
@@ -220,6 +357,7 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
   }
   std::vector<BeamColumns> beams;
   for (const std::string& name : beam_order) {
+    if (beam_nodes[name] < 2) continue;  // a node alone draws nothing
     BeamColumns b;
     b.name = name;
     for (int k = 1; k <= beam_nodes[name]; ++k) {
@@ -239,6 +377,8 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
       const int j = std::atoi(name.c_str() + seg + 9);
       frame = j <= 1 ? base + ".frame_a" : base + ".joint[" + std::to_string(j - 1) + "]";
     }
+    b.base = base;
+    b.segment = seg == std::string::npos ? 1 : std::atoi(name.c_str() + seg + 9);
     b.frame = frame_columns(t, frame);
     b.height = column(t, base + ".shape.height");
     b.width = column(t, base + ".shape.width");
@@ -250,20 +390,27 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
                   column(t, name + ".m")};
     if (b.cm.ok() && b.frame_a.ok()) bodies.push_back(b);
   }
-  // frames: each distinct trajectory once (connected frames share their potentials)
-  std::vector<FrameColumns> frames;
+  // frames: connected frames share their potentials, so identical trajectories are one node of
+  // the model; each is drawn once, and the nodes say which components meet where
+  std::vector<FrameColumns> all_frames, frames;
+  std::vector<int> group;  // per frame of all_frames: its node, an index into frames
   for (const std::string& name : frame_names) {
     FrameColumns f = frame_columns(t, name);
     if (!f.ok()) continue;
-    bool seen = false;
-    for (const FrameColumns& g : frames) {
+    int same_as = -1;
+    for (std::size_t g = 0; g < frames.size() && same_as < 0; ++g) {
       bool same = true;
       for (int i = 0; i < 3 && same; ++i)
-        same = *f.r.c[i] == *g.r.c[i] && *f.rows[0].c[i] == *g.rows[0].c[i] &&
-               *f.rows[1].c[i] == *g.rows[1].c[i];
-      seen = seen || same;
+        same = *f.r.c[i] == *frames[g].r.c[i] && *f.rows[0].c[i] == *frames[g].rows[0].c[i] &&
+               *f.rows[1].c[i] == *frames[g].rows[1].c[i];
+      if (same) same_as = static_cast<int>(g);
     }
-    if (!seen) frames.push_back(f);
+    if (same_as < 0) {
+      same_as = static_cast<int>(frames.size());
+      frames.push_back(f);
+    }
+    all_frames.push_back(f);
+    group.push_back(same_as);
   }
   if (beams.empty() && bodies.empty() && frames.empty())
     throw ParameterError(t.path + ": nothing to draw: no beam node outputs (X.node[k].r_0), " +
@@ -279,52 +426,72 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
   sc.rows.erase(std::unique(sc.rows.begin(), sc.rows.end()), sc.rows.end());
   for (std::size_t r : sc.rows) sc.times.push_back(t.columns[0][r]);
 
-  for (const BeamColumns& b : beams) {
-    Scene::Beam out;
-    out.name = b.name;
-    const int per = per_element(b.r.size());
-    double length = 0.0;
-    for (std::size_t r : sc.rows) {
+  // The magnified picture stays connected: each beam's deformation is magnified about its own
+  // frame_a (beam_samples), and whatever hangs on beyond it is moved rigidly with its magnified
+  // end. The components are walked through the model's nodes (the frames they share) from the
+  // rigid ones (the world first); a beam entered at frame_b keeps that end in place instead.
+  const Connections net = connections(all_frames, group, beams);
+  std::vector<std::vector<BeamSample>> drawn(beams.size());
+  std::vector<Scene::Beam> out_beams(beams.size());
+  for (std::size_t i = 0; i < beams.size(); ++i) {
+    out_beams[i].name = beams[i].name;
+  }
+  std::vector<double> lengths(beams.size(), 0.0);
+  for (std::size_t r : sc.rows) {
+    const Placement place = placement(net, beams, r, scale);
+    for (std::size_t i = 0; i < beams.size(); ++i) {
+      const BeamColumns& b = beams[i];
       std::vector<BeamNode> nodes;
       for (std::size_t k = 0; k < b.r.size(); ++k)
         nodes.push_back({b.r[k].at(r), b.u[k].at(r), b.theta[k].at(r)});
       // the section's y axis: the tangent frame's (row 2 of R.T), else any normal
       const Vec3d y_axis = b.frame.ok() ? b.frame.rows[1].at(r) : Vec3d(0, 1, 0);
-      out.frames.push_back(beam_samples(nodes, y_axis, scale, per));
-      if (length == 0.0)
+      std::vector<BeamSample> samples = beam_samples(nodes, y_axis, scale, per_element(b.r.size()));
+      const Affine& move = place.segment[i];
+      for (BeamSample& p : samples) {
+        p.p = move(p.p);
+        p.ey = move.A * p.ey;
+        p.ez = move.A * p.ez;
+        sc.take(p.p);
+      }
+      out_beams[i].frames.push_back(std::move(samples));
+      if (lengths[i] == 0.0)
         for (std::size_t k = 0; k + 1 < nodes.size(); ++k)
-          length += ((nodes[k + 1].r - nodes[k + 1].u) - (nodes[k].r - nodes[k].u)).norm();
-      for (const BeamSample& s : out.frames.back()) sc.take(s.p);
+          lengths[i] += ((nodes[k + 1].r - nodes[k + 1].u) - (nodes[k].r - nodes[k].u)).norm();
     }
-    out.samples = static_cast<int>(out.frames.front().size());
-    const double fallback = 0.02 * std::max(length, 1e-3);  // an FE body: no section known
-    out.height = b.height ? (*b.height)[0] : fallback;
-    out.width = b.width ? (*b.width)[0] : fallback;
-    sc.beams.push_back(std::move(out));
-  }
-  for (const BodyColumns& b : bodies) {
-    Scene::Body out;
-    out.name = b.name;
-    out.mass = b.mass ? (*b.mass)[0] : 0.0;
-    for (std::size_t r : sc.rows) {
-      out.cm.push_back(b.cm.at(r));
-      out.frame_a.push_back(b.frame_a.at(r));
-      sc.take(out.cm.back());
-      sc.take(out.frame_a.back());
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      if (sc.bodies.size() < bodies.size()) {
+        sc.bodies.emplace_back();
+        sc.bodies.back().name = bodies[i].name;
+        sc.bodies.back().mass = bodies[i].mass ? (*bodies[i].mass)[0] : 0.0;
+      }
+      const Affine& move = place.component(bodies[i].name);
+      sc.bodies[i].cm.push_back(move(bodies[i].cm.at(r)));
+      sc.bodies[i].frame_a.push_back(move(bodies[i].frame_a.at(r)));
+      sc.take(sc.bodies[i].cm.back());
+      sc.take(sc.bodies[i].frame_a.back());
     }
-    sc.bodies.push_back(std::move(out));
-  }
-  for (const FrameColumns& f : frames) {
-    Scene::Axes out;
-    out.name = f.name;
-    for (std::size_t r : sc.rows) {
-      out.p.push_back(f.r.at(r));
+    for (std::size_t g = 0; g < frames.size(); ++g) {
+      if (sc.frames.size() < frames.size()) {
+        sc.frames.emplace_back();
+        sc.frames.back().name = frames[g].name;
+      }
+      const Affine& move = place.frame[g];
       Mat3d m;
-      for (int i = 0; i < 3; ++i) m.row(i) = f.rows[i].at(r).transpose();
-      out.rows.push_back(m);
-      sc.take(out.p.back());
+      for (int k = 0; k < 3; ++k) m.row(k) = (move.A * frames[g].rows[k].at(r)).transpose();
+      sc.frames[g].p.push_back(move(frames[g].r.at(r)));
+      sc.frames[g].rows.push_back(m);
+      sc.take(sc.frames[g].p.back());
     }
-    sc.frames.push_back(std::move(out));
+  }
+  for (std::size_t i = 0; i < beams.size(); ++i) {
+    Scene::Beam& out = out_beams[i];
+    out.samples = static_cast<int>(out.frames.front().size());
+    // a StiffBeam or FE body records no section: a square of 2 % of its length
+    const double fallback = 0.02 * std::max(lengths[i], 1e-3);
+    out.height = beams[i].height ? (*beams[i].height)[0] : fallback;
+    out.width = beams[i].width ? (*beams[i].width)[0] : fallback;
+    sc.beams.push_back(std::move(out));
   }
   // every value drawn must be a number: a run that blew up is shown up to the first bad row
   auto finite = [](const Vec3d& v) { return v.allFinite(); };
@@ -438,17 +605,34 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
 /// Writes `text` to `path` through a temporary beside it, renamed into place when complete.
 void write_whole(const std::string& path, const std::string& text) {
   const std::string tmp = incomplete_path(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw WriteError(path + ": could not be written");
-    }
+  std::ofstream out(tmp, std::ios::binary);
+  out << text;
+  out.close();
+  std::error_code ec;
+  if (out) std::filesystem::rename(tmp, path, ec);
+  if (!out || ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw WriteError(path + ": could not be written" + (ec ? " (" + ec.message() + ")" : ""));
   }
-  std::filesystem::rename(tmp, path);
+}
+
+/// Text for an XML attribute.
+std::string xml_text(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '&')
+      out += "&amp;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
+  }
+  return out;
 }
 
 /// The VTK series: DIR/STEM.pvd listing DIR/STEM_NNNN.vtp, one PolyData per row shown.
@@ -536,8 +720,8 @@ void write_vtk(const Scene& sc, const std::string& dir, const std::string& stem)
     cells("Polys", polys);
     v << "</Piece>\n</PolyData>\n</VTKFile>\n";
     write_whole(dir + "/" + name, v.str());
-    pvd << "<DataSet timestep=\"" << exact_text(sc.times[i]) << "\" part=\"0\" file=\"" << name
-        << "\"/>\n";
+    pvd << "<DataSet timestep=\"" << exact_text(sc.times[i]) << "\" part=\"0\" file=\""
+        << xml_text(name) << "\"/>\n";
   }
   pvd << "</Collection>\n</VTKFile>\n";
   write_whole(dir + "/" + stem + ".pvd", pvd.str());
@@ -581,6 +765,8 @@ int view(const ViewArgs& a) {
   page.replace(at, placeholder.size(), scene_json(sc, stem, source.filename().string(), scale));
   const std::string out =
       a.out.empty() ? std::filesystem::path(a.results).replace_extension(".html").string() : a.out;
+  if (std::filesystem::path(out) == std::filesystem::path(a.results))
+    throw ParameterError("--out: would overwrite " + a.results);
   write_whole(out, page);
   std::cout << "wrote " << out << " (" << (page.size() + 512 * 1024) / (1024 * 1024)
             << " MB, opens offline in a browser): " << what << "\n";
@@ -588,7 +774,8 @@ int view(const ViewArgs& a) {
 #else
   throw ParameterError(
       "view: this flexframe was built without the viewer page (three.js was not found in "
-      "viewer/node_modules: run scripts/install-deps.sh, which runs npm ci there, and rebuild); "
+      "viewer/node_modules: run scripts/install-deps.sh, which runs npm ci there, then cmake "
+      "again and rebuild); "
       "--vtk DIR still writes the VTK series");
 #endif
 }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <unsupported/Eigen/SparseExtra>
@@ -130,7 +131,10 @@ SparseMatrixd read_matrix(const std::string& path, const std::string& owner) {
                          " entries, the file has " + std::to_string(counted));
   SparseMatrixd a;
   {
-    // MarketIO reports an entry outside the matrix on std::cerr and drops it: caught here
+    // MarketIO reports an entry outside the matrix on std::cerr and drops it: caught here. The
+    // redirection is process-wide, so models built in parallel (a sweep's threads) take turns.
+    static std::mutex cerr_taken;
+    const std::lock_guard<std::mutex> lock(cerr_taken);
     std::ostringstream complaints;
     std::streambuf* old = std::cerr.rdbuf(complaints.rdbuf());
     const bool ok = Eigen::loadMarket(a, path);

@@ -13,6 +13,7 @@
 
 #include "flexframe/core/errors.hpp"
 #include "flexframe/core/results.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 
@@ -118,6 +119,9 @@ std::map<std::string, MatMatrix> read_mat_matrices(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) bad(path, std::string("cannot be read (") + std::strerror(errno) + ")");
   std::map<std::string, MatMatrix> out;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
   for (;;) {
     std::int32_t h[5];
     in.read(reinterpret_cast<char*>(h), sizeof h);
@@ -125,14 +129,23 @@ std::map<std::string, MatMatrix> read_mat_matrices(const std::string& path) {
     if (in.gcount() != sizeof h) bad(path, "ends inside a matrix header");
     const std::int32_t type = h[0];
     const int m = type / 1000, p = (type / 10) % 10, kind = type % 10;
-    if (m != 0 || (type / 100) % 10 != 0 || p > 5 || kind > 2 || h[1] < 0 || h[2] < 0 || h[4] < 1 ||
+    if (type < 0 || type > 9999 || m != 0)
+      bad(path, "is not a little-endian MAT v4 file (a big-endian one, or not MAT at all)");
+    if ((type / 100) % 10 != 0 || p > 5 || kind > 1 || h[1] < 0 || h[2] < 0 || h[4] < 1 ||
         h[4] > 4096)
-      bad(path, "is not a little-endian MAT v4 file (matrix type " + std::to_string(type) + ")");
+      bad(path, "is not a MAT v4 file of full real or text matrices (matrix type " +
+                    std::to_string(type) + ")");
     if (h[3] != 0) bad(path, "holds a complex matrix; result files are real");
     std::string name(static_cast<std::size_t>(h[4]), '\0');
     in.read(name.data(), h[4]);
     name.resize(std::strlen(name.c_str()));
     static constexpr int kBytes[6] = {8, 4, 4, 2, 2, 1};
+    // what the header claims must be in the file, before anything is allocated for it
+    const auto left = static_cast<std::size_t>(std::max<std::streamoff>(size - in.tellg(), 0));
+    if (h[1] != 0 && static_cast<std::size_t>(h[2]) > left / static_cast<std::size_t>(kBytes[p]) /
+                                                          static_cast<std::size_t>(h[1]))
+      bad(path, "matrix '" + name + "' claims " + std::to_string(h[1]) + " x " +
+                    std::to_string(h[2]) + " values, more than the file holds");
     const std::size_t count = static_cast<std::size_t>(h[1]) * static_cast<std::size_t>(h[2]);
     std::vector<char> raw(count * static_cast<std::size_t>(kBytes[p]));
     in.read(raw.data(), static_cast<std::streamsize>(raw.size()));
@@ -220,8 +233,11 @@ ResultTable read_mat(const std::string& path) {
       (transposed ? info.rows : info.cols) < 2)
     bad(path, "dataInfo does not give each of the " + std::to_string(n) + " names its column");
   auto info_at = [&](std::size_t k, int field) {
-    return static_cast<long>(transposed ? info.at(field, static_cast<std::int32_t>(k))
-                                        : info.at(static_cast<std::int32_t>(k), field));
+    const double v = transposed ? info.at(field, static_cast<std::int32_t>(k))
+                                : info.at(static_cast<std::int32_t>(k), field);
+    if (!(std::abs(v) <= 2147483647.0) || v != std::floor(v))
+      bad(path, "dataInfo of " + t.names[k] + " holds " + exact_text(v) + ", not a column");
+    return static_cast<long>(v);
   };
   const MatMatrix& data2 = need("data_2");
   const auto d1 = mats.find("data_1");
@@ -244,7 +260,8 @@ ResultTable read_mat(const std::string& path) {
                       " outside data_2's " + std::to_string(width2));
       for (std::int32_t i = 0; i < times; ++i)
         c[static_cast<std::size_t>(i)] = sign * value(data2, static_cast<std::int32_t>(col), i);
-    } else if (matrix == 1 && d1 != mats.end()) {
+    } else if (matrix == 1 && d1 != mats.end() &&
+               (transposed ? d1->second.cols : d1->second.rows) >= 1) {
       const std::int32_t width1 = transposed ? d1->second.rows : d1->second.cols;
       if (col < 0 || col >= width1)
         bad(path, t.names[k] + ": dataInfo column " + std::to_string(signed_col) +

@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "flexframe/components/dyn_beam.hpp"
+#include "flexframe/components/fe_body.hpp"
 #include "flexframe/components/fixed.hpp"
 #include "flexframe/components/fixed_rotation.hpp"
 #include "flexframe/components/fixed_translation.hpp"
@@ -443,6 +444,26 @@ void read_beam_spec(const Params& p, BeamSpec& b) {
   if (p.has("section")) b.section = read_section(p);
 }
 
+/// modes ("auto", -1 or a whole number), f_max and mode_tol of a modal body (DynBeam, FeBody).
+void read_modes(const Params& p, int& modes, double& f_max, double& mode_tol) {
+  if (p.has("modes")) {
+    const Json& v = p["modes"];
+    // "auto", or a value: -1 (a parameter's word auto) or a whole number of modes
+    const double m = v.is_string() && v.get<std::string>() == "auto" ? DynBeam::kAutoModes
+                                                                     : p.r.number(v, p / "modes");
+    if (!(m == DynBeam::kAutoModes || (m >= 0 && m <= 1e6 && m == std::floor(m))))
+      (p / "modes").bad_value("must be a whole number >= 0, or auto (-1), got " + exact_text(m));
+    modes = static_cast<int>(m);
+  }
+  const double default_tol = mode_tol;
+  p.number("f_max", f_max, Rule::kNonNegative);
+  p.number("mode_tol", mode_tol, Rule::kPositive);
+  if (mode_tol != default_tol && modes != DynBeam::kAutoModes)
+    (p / "mode_tol")
+        .bad_value("applies to modes = auto only (modes = " + std::to_string(modes) + "), got " +
+                   exact_text(mode_tol));
+}
+
 RayleighDamping read_damping(const Params& p) {
   const Json& d = p["damping"];
   const Where at = p / "damping";
@@ -589,28 +610,30 @@ const std::map<std::string, Kind>& kinds() {
           p.flag("exact_torque_port", b.exact_torque_port);
           p.flag("stiffening", b.stiffening);
           p.count("segments", b.segments);
-          if (p.has("modes")) {
-            const Json& v = p["modes"];
-            // "auto", or a value: -1 (a parameter's word auto) or a whole number of modes
-            const double m = v.is_string() && v.get<std::string>() == "auto"
-                                 ? DynBeam::kAutoModes
-                                 : p.r.number(v, p / "modes");
-            if (!(m == DynBeam::kAutoModes || (m >= 0 && m <= 1e6 && m == std::floor(m))))
-              (p / "modes")
-                  .bad_value("must be a whole number >= 0, or auto (-1), got " + exact_text(m));
-            b.modes = static_cast<int>(m);
-          }
-          p.number("f_max", b.f_max, Rule::kNonNegative);
-          p.number("mode_tol", b.mode_tol, Rule::kPositive);
-          if (b.mode_tol != DynBeam::Params{}.mode_tol && b.modes != DynBeam::kAutoModes)
-            (p / "mode_tol")
-                .bad_value("applies to modes = auto only (modes = " + std::to_string(b.modes) +
-                           "), got " + exact_text(b.mode_tol));
+          read_modes(p, b.modes, b.f_max, b.mode_tol);
           p.flag("quasi_static", b.quasi_static);
           if (p.has("q_start")) b.q_start = read_vector(p, "q_start");
           if (p.has("qd_start")) b.qd_start = read_vector(p, "qd_start");
           read_start(p, b.start);
           return m.add<DynBeam>(n, b);
+        }}},
+      {"FeBody",
+       {{"folder", "damping", "modes", "f_max", "mode_tol", "start"},
+        [](Model& m, const std::string& n, const Params& p) -> Component& {
+          if (!p.has("folder") || !p["folder"].is_string())
+            (p / "folder")
+                .fail(
+                    "must be given: the folder of the body's FE files (docs/fe-import.md), "
+                    "relative to the scene file");
+          FeBody::Params b;
+          std::filesystem::path folder = p["folder"].get<std::string>();
+          if (folder.is_relative())
+            folder = std::filesystem::path(*p.at.file).parent_path() / folder;
+          b.folder = folder.lexically_normal().string();
+          if (p.has("damping")) b.damping = read_damping(p);
+          read_modes(p, b.modes, b.f_max, b.mode_tol);
+          read_start(p, b.start);
+          return m.add<FeBody>(n, b);
         }}},
       {"StiffBeam",
        {{"L", "nelm", "E", "G", "rho", "section", "alpha2"},

@@ -99,6 +99,9 @@ target_link_libraries(sweep_cli_test PRIVATE Threads::Threads)
 # beam_samples on its own, besides the command
 target_sources(view_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/app/view.cpp
                                      ${PROJECT_SOURCE_DIR}/app/cli_common.cpp)
+if(FLEXFRAME_HAVE_VIEWER)  # the command writes pages: its tests of them run
+  target_compile_definitions(view_cli_test PRIVATE FLEXFRAME_HAVE_VIEWER_PAGE_TESTS)
+endif()
 foreach(name fe_cli scene_cli sweep_cli)
   target_compile_definitions(${name}_test PRIVATE FLEXFRAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
@@ -91,6 +92,15 @@ TEST(PlotCli, VsOverlaysASecondResultDashedOverTheFirst) {
   EXPECT_THAT(text, AllOf(HasSubstr("body.y (" + fa + ")"), HasSubstr("body.z (" + fb + ")")));
   // identical curves: the overlays are dashed, so the solid ones show between their dashes
   EXPECT_THAT(text, HasSubstr("stroke-dasharray"));
+}
+
+TEST(PlotCli, ALineBreakInATitleStaysText) {
+  // a line break would end gnuplot's command and start one of the title's choosing
+  const std::string csv = write_sine(".csv", 1.0), svg = scratch(".svg"), mark = scratch(".ran");
+  const auto o = run_cli("plot " + csv + " body.y --out " + svg + " --title 'a\nsystem(\"touch " +
+                         mark + "\")'");
+  EXPECT_EQ(o.status, 0) << o.err;
+  EXPECT_FALSE(std::filesystem::exists(mark));
 }
 
 TEST(PlotCli, PngByExtension) {

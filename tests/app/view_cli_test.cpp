@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
+#include <vector>
 
 #include "app/view.hpp"
 #include "tests/app/cli_support.hpp"
@@ -61,7 +63,58 @@ TEST(BeamSamples, BetweenTheNodesTheyFollowTheCubicExactly) {
   }
 }
 
+/// The numbers of the array `key` of the object named `name` in a page's data.
+std::vector<double> array_of(const std::string& page, const std::string& name,
+                             const std::string& key) {
+  std::size_t at = page.find("\"name\":\"" + name + "\"");
+  at = at == std::string::npos ? at : page.find("\"" + key + "\":[", at);
+  std::vector<double> out;
+  if (at == std::string::npos) return out;
+  at = page.find('[', at) + 1;
+  const std::size_t end = page.find(']', at);
+  std::istringstream in(page.substr(at, end - at));
+  for (std::string v; std::getline(in, v, ',');) out.push_back(std::stod(v));
+  return out;
+}
+
+Vec3d last_point(const std::vector<double>& a) {
+  return {a[a.size() - 3], a[a.size() - 2], a[a.size() - 1]};
+}
+
+#ifndef FLEXFRAME_HAVE_VIEWER_PAGE_TESTS
+#define SKIP_WITHOUT_THE_PAGE() \
+  GTEST_SKIP() << "built without the viewer page (npm ci in viewer/: scripts/install-deps.sh)"
+#else
+#define SKIP_WITHOUT_THE_PAGE() (void)0
+#endif
+
+TEST(ViewCli, MagnifiedBeamsStayJoinedToWhatTheyCarry) {
+  SKIP_WITHOUT_THE_PAGE();
+  // at ×50 the first beam's tip moves 0.09 m from its true place: the body it carries, and the
+  // second beam behind it, must move with it; so must a segment with the one before it
+  const std::string csv = scratch(".csv"), html = scratch(".html");
+  ASSERT_EQ(run_cli("run TwoBeamsAndBody --t-end 0.1 --out " + csv).status, 0);
+  ASSERT_EQ(run_cli("view " + csv + " --scale 50 --out " + html).status, 0);
+  std::string page = slurp(html);
+  // 6 significant digits in the page: 1e-5 m on parts of about a metre
+  const Vec3d tip = last_point(array_of(page, "beam1", "p"));
+  EXPECT_LT((tip - last_point(array_of(page, "body", "frame_a"))).norm(), 1e-5);
+  const std::string seg = scratch("_seg.csv");
+  ASSERT_EQ(
+      run_cli("run FreeBeam --set segments=3 --set zeta=0.01 --t-end 0.01 --out " + seg).status, 0);
+  ASSERT_EQ(run_cli("view " + seg + " --scale 50 --out " + html).status, 0);
+  page = slurp(html);
+  const std::vector<double> s1 = array_of(page, "beam.segment[1]", "p"),
+                            s2 = array_of(page, "beam.segment[2]", "p");
+  ASSERT_EQ(s1.size(), s2.size());
+  const std::size_t per_frame = s1.size() / 11;  // 11 rows, 3 numbers per sample
+  const std::size_t last = s1.size() - per_frame;
+  const Vec3d end1 = last_point(s1), start2(s2[last], s2[last + 1], s2[last + 2]);
+  EXPECT_LT((end1 - start2).norm(), 1e-5);
+}
+
 TEST(ViewCli, WritesAPageWithTheBeamsBodiesAndFramesOfTheResults) {
+  SKIP_WITHOUT_THE_PAGE();
   const std::string csv = scratch(".csv"), html = scratch(".html");
   ASSERT_EQ(run_cli("run TwoBeamsAndBody --t-end 0.01 --out " + csv).status, 0);
   const auto o = run_cli("view " + csv + " --scale 50 --out " + html);

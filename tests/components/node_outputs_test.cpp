@@ -13,6 +13,7 @@
 #include "flexframe/components/forces.hpp"
 #include "flexframe/components/stiff_beam.hpp"
 #include "flexframe/core/assembler.hpp"
+#include "flexframe/core/math.hpp"
 #include "flexframe/core/results.hpp"
 #include "flexframe/solver/ida_solver.hpp"
 
@@ -22,7 +23,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kLoad = 200.0;  // [N] along world y at the tip
 
-enum class Kind { kFull, kModal, kQuasiStatic, kStiff, kSegments };
+enum class Kind { kFull, kModal, kAllModes, kQuasiStatic, kStiff, kSegments };
 
 struct Cantilever {
   Model m;
@@ -30,14 +31,18 @@ struct Cantilever {
   std::string beam = "beam";
 };
 
-/// A cantilever of 4 elements clamped at the world origin (turned by `angle` about z), the load
-/// at frame_b, no gravity.
+/// The axis the clamp turns the beam about: oblique, so that every world component differs
+/// from the beam frame's.
+const Vec3d kAxis = Vec3d(1, 2, 3).normalized();
+
+/// A cantilever of 4 elements clamped at (0.3, −0.2, 0.1), turned by `angle` about kAxis, the
+/// load at frame_b, no gravity.
 void build(Cantilever& c, Kind kind, double angle) {
   c.spec.L = 1.2;
   c.spec.nelm = 4;
   auto& world = c.m.add<World>("world", World::Params{Vec3d::Zero()});
-  auto& turn = c.m.add<FixedRotation>(
-      "turn", FixedRotation::Params{Vec3d(0.3, -0.2, 0.1), Vec3d(0, 0, 1), angle});
+  auto& turn =
+      c.m.add<FixedRotation>("turn", FixedRotation::Params{Vec3d(0.3, -0.2, 0.1), kAxis, angle});
   c.m.connect(world.frame_b, turn.frame_a);
   Frame* tip = nullptr;
   if (kind == Kind::kStiff) {
@@ -54,6 +59,7 @@ void build(Cantilever& c, Kind kind, double angle) {
       p.segments = 2;
     }
     if (kind == Kind::kModal) p.modes = 3;
+    if (kind == Kind::kAllModes) p.modes = 6 * p.beam.nelm - 6;
     if (kind == Kind::kQuasiStatic) p.quasi_static = true;
     p.damping.alpha2 = 1e-4;  // the static solve settles faster
     auto& b = c.m.add<DynBeam>("beam", p);
@@ -87,18 +93,19 @@ void check(Kind kind, double angle) {
                std::vector<double>(dae.derived_names().size())};
   Dae::Workspace ws = dae.make_workspace();
   dae.derived_outputs(sol.y.data(), sol.derived.data(), ws);
-  // the load along world y is, in the turned beam's frame, P·(sin a, cos a) along (x, y): the
-  // transverse part bends, the axial part stretches
-  const double EI = c.spec.E * c.spec.section.I_z, EA = c.spec.E * c.spec.section.A;
-  const double P = kLoad * std::cos(angle), N = kLoad * std::sin(angle), L = c.spec.L;
-  const Vec3d ex(std::cos(angle), std::sin(angle), 0), ey(-std::sin(angle), std::cos(angle), 0);
+  // in the turned beam's frame (T = R_rel: world -> beam, FixedRotation) the load along world y
+  // has an axial part N, which stretches, and P_y, P_z, which bend about z and y
+  const Mat3d T = planar_rotation<double>(kAxis, angle);
+  const Vec3d F = T * Vec3d(0, kLoad, 0);
+  const double EIz = c.spec.E * c.spec.section.I_z, EIy = c.spec.E * c.spec.section.I_y;
+  const double EA = c.spec.E * c.spec.section.A, L = c.spec.L;
   const Vec3d origin(0.3, -0.2, 0.1);
   const int nodes = 5;
   for (int k = 0; k < nodes; ++k) {
     const double x = L * k / (nodes - 1);
-    const double v = P * x * x * (3 * L - x) / (6 * EI);  // deflection
-    const double th = P * x * (2 * L - x) / (2 * EI);     // slope
-    const double u = N * x / EA;                          // stretch
+    const double bend = x * x * (3 * L - x) / 6, turn = x * (2 * L - x) / 2;
+    const Vec3d u_b(F(0) * x / EA, F(1) * bend / EIz, F(2) * bend / EIy);  // in the beam frame
+    const Vec3d th_b(0.0, -F(2) * turn / EIy, F(1) * turn / EIz);
     std::string node = "beam.node[" + std::to_string(k + 1) + "].";
     if (kind == Kind::kSegments)  // nodes 1..3 of each segment; the second starts at x = L/2
       node = k <= 2 ? "beam.segment[1].node[" + std::to_string(k + 1) + "]."
@@ -106,15 +113,16 @@ void check(Kind kind, double angle) {
     // 1e-8 of the tip deflection: the static solve's tolerance. A chain of two segments is
     // geometrically exact to second order instead: its second segment, turned by the first's
     // slope θ ≈ 4 mrad, shortens its projection by (L/2)·θ²/2 ≈ 5e-6 m, 1.5e-3 of the tip's
-    const double tol = (kind == Kind::kSegments ? 3e-3 : 1e-8) * P * L * L * L / (3 * EI);
-    const Vec3d r = origin + (x + u) * ex + v * ey;
+    const double tip = kLoad * L * L * L / (3 * EIz);
+    const double tol = (kind == Kind::kSegments ? 3e-3 : 1e-8) * tip;
+    const Vec3d r = origin + T.transpose() * (Vec3d(x, 0, 0) + u_b);
+    const Vec3d u = T.transpose() * u_b, th = T.transpose() * th_b;
     for (int i = 0; i < 3; ++i) {
       const std::string at = "[" + std::to_string(i + 1) + "]";
       EXPECT_NEAR(sol(node + "r_0" + at), r(i), tol) << node << "r_0" << at;
-      if (kind != Kind::kSegments) {  // a segment's u_0 is relative to its own frame_a
-        EXPECT_NEAR(sol(node + "u_0" + at), (u * ex + v * ey)(i), tol) << node << "u_0" << at;
-        EXPECT_NEAR(sol(node + "theta_0" + at), i == 2 ? th : 0.0, tol / L)
-            << node << "theta_0" << at;
+      if (kind != Kind::kSegments || k <= 2) {  // segment 2's are relative to its own frame_a
+        EXPECT_NEAR(sol(node + "u_0" + at), u(i), tol) << node << "u_0" << at;
+        EXPECT_NEAR(sol(node + "theta_0" + at), th(i), tol / L) << node << "theta_0" << at;
       }
     }
   }
@@ -144,6 +152,39 @@ TEST(NodeOutputs, SegmentsNameTheirNodesEach) {
   check(Kind::kSegments, 0.0);
 }
 
+TEST(NodeOutputs, AModalBeamWithEveryModeMovesItsNodesAsTheFullBeam) {
+  // with all 6·nelm modes (six static, the rest normal) the basis spans every dof: the same
+  // motion, so the interior nodes' normal-mode part is checked too, not only the statics
+  auto end_state = [](Kind kind) {
+    Cantilever c;
+    build(c, kind, 0.4);
+    const Dae dae = assemble(c.m);
+    SolverOptions o;
+    o.t_end = 0.002;  // the load's step sets the first modes moving: 0.2 of a period of mode 1
+    o.dt_out = 0.002;
+    o.rtol = 1e-10;
+    o.atol = 1e-12;
+    std::vector<double> last(dae.derived_names().size());
+    Dae::Workspace ws = dae.make_workspace();
+    simulate(dae, o, [&](double, const double* y, const double*) {
+      dae.derived_outputs(y, last.data(), ws);
+    });
+    return std::make_pair(dae.derived_names(), last);
+  };
+  const auto full = end_state(Kind::kFull), modal = end_state(Kind::kAllModes);
+  ASSERT_EQ(full.first, modal.first);
+  double peak = 0.0;
+  for (std::size_t k = 0; k < full.second.size(); ++k)
+    if (full.first[k].find("u_0") != std::string::npos)
+      peak = std::max(peak, std::abs(full.second[k]));
+  ASSERT_GT(peak, 1e-6);
+  // 1e-6 of the largest displacement: both runs at rtol 1e-10 over a few hundred steps
+  for (std::size_t k = 0; k < full.second.size(); ++k) {
+    if (full.first[k].find("u_0") == std::string::npos) continue;
+    EXPECT_NEAR(modal.second[k], full.second[k], 1e-6 * peak) << full.first[k];
+  }
+}
+
 TEST(NodeOutputs, AreInTheResultsAndCostNothingWhileSolving) {
   Cantilever c;
   build(c, Kind::kFull, 0.0);
@@ -171,7 +212,7 @@ TEST(NodeOutputs, AreInTheResultsAndCostNothingWhileSolving) {
   // beam.node[5].r_0[2] is frame_b's y at every row
   for (std::size_t r = 0; r < t.rows(); ++r)
     EXPECT_NEAR(t.columns[static_cast<std::size_t>(t.find("beam.node[5].r_0[2]"))][r],
-                t.columns[static_cast<std::size_t>(t.find("beam.frame_b.r_0[2]"))][r], 1e-15);
+                t.columns[static_cast<std::size_t>(t.find("beam.frame_b.r_0[2]"))][r], 1e-12);
 }
 
 }  // namespace

@@ -7,7 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
+#include "flexframe/components/fe_body.hpp"
+#include "flexframe/components/fixed.hpp"
+#include "flexframe/components/forces.hpp"
 #include "flexframe/core/errors.hpp"
 #include "tests/support.hpp"
 
@@ -95,6 +100,75 @@ TEST(SceneExpression, FollowsTheUsualPrecedenceAndFunctions) {
     SCOPED_TRACE(bad);
     EXPECT_THROW(eval(bad), std::invalid_argument);
   }
+}
+
+/// The thesis beam's FE files (4 elements) and a scene that clamps them as an FeBody with a tip
+/// load, the folder given relative to the scene file.
+std::string fe_scene(const std::string& dir, const std::string& body_params) {
+  std::filesystem::remove_all(dir);
+  BeamSpec b;
+  b.nelm = 4;
+  write_fe_model(beam_fe_model(b), dir + "/beam-fe");
+  const std::string path = dir + "/fe.json";
+  std::ofstream(path) << R"({"flexframe_scene": 1, "name": "FeScene",
+  "components": [
+    {"name": "world", "type": "World", "params": {"g": [0, 0, 0]}},
+    {"name": "clamp", "type": "Fixed"},
+    {"name": "body", "type": "FeBody", "params": )"
+                      << body_params << R"(},
+    {"name": "load", "type": "WorldForce", "params": {"force": [0, 1000, 0]}}],
+  "connections": [["clamp.frame_b", "body.frame_a"], ["body.frame_b", "load.frame_b"]]})";
+  return path;
+}
+
+TEST(FeBodyScene, GivesTheIdenticalHistoryAsTheCppFeBody) {
+  const std::string dir = ::testing::TempDir() + "scene_test_fe";
+  const std::string path =
+      fe_scene(dir, R"({"folder": "beam-fe", "damping": {"alpha2": 1e-4}, "modes": 3})");
+  const ModelSpec scene = load_scene(path);
+  const auto from_scene = build_model(scene, resolve_params(scene, {}));
+  Model m;
+  auto& world = m.add<World>("world", World::Params{Vec3d::Zero()});
+  auto& clamp = m.add<Fixed>("clamp");
+  FeBody::Params fp;
+  fp.folder = dir + "/beam-fe";
+  fp.damping.alpha2 = 1e-4;
+  fp.modes = 3;
+  auto& body = m.add<FeBody>("body", fp);
+  auto& load = m.add<WorldForce>(
+      "load", WorldForce::Params{{TimeFunction::constant(0.0), TimeFunction::constant(1000.0),
+                                  TimeFunction::constant(0.0)}});
+  (void)world;
+  m.connect(clamp.frame_b, body.frame_a);
+  m.connect(body.frame_b, load.frame_b);
+  const Dae a = assemble(*from_scene, "FeScene"), b = assemble(m, "FeScene");
+  ASSERT_EQ(a.variable_names(), b.variable_names());
+  SolverOptions o;
+  o.t_end = 0.005;
+  o.dt_out = 0.001;
+  const auto ra = test::simulate_into_memory(a, o), rb = test::simulate_into_memory(b, o);
+  ASSERT_EQ(ra.y.size(), rb.y.size());
+  for (std::size_t k = 0; k < ra.y.size(); ++k) ASSERT_EQ(ra.y[k], rb.y[k]) << "output " << k;
+}
+
+TEST(FeBodyScene, AMissingFolderOrABadValueIsAnErrorAtItsPath) {
+  const std::string dir = ::testing::TempDir() + "scene_test_fe_bad";
+  auto error = [](const std::string& path) {
+    try {
+      const ModelSpec s = load_scene(path);
+      (void)build_model(s, resolve_params(s, {}));
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error(fe_scene(dir, "{}")).find("/components/2/params/folder: must be given"),
+            std::string::npos);
+  EXPECT_NE(error(fe_scene(dir, R"({"folder": "beam-fe", "modes": -3})"))
+                .find("/components/2/params/modes: must be a whole number"),
+            std::string::npos);
+  EXPECT_NE(error(fe_scene(dir, R"({"folder": "no-such-folder"})")).find("no-such-folder"),
+            std::string::npos);
 }
 
 }  // namespace
