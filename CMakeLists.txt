@@ -70,6 +70,7 @@ flexframe_library(core
   core/loop_cut.cpp
   core/math.cpp
   core/model.cpp
+  core/output_file.cpp
   core/text.cpp
   core/time_function.cpp)
 target_link_libraries(flexframe_core PUBLIC Eigen3::Eigen)
@@ -173,9 +174,13 @@ endif()
 if(FLEXFRAME_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   find_package(Threads REQUIRED)
-  add_executable(flexframe app/main.cpp app/bench.cpp app/cli_common.cpp app/fe_cli.cpp
-                           app/plot.cpp app/progress.cpp app/sweep.cpp app/view.cpp)
-  target_link_libraries(flexframe PRIVATE flexframe_models CLI11::CLI11 Threads::Threads)
+  # the subcommands' logic, in a library of its own: the program and the tests link it, so each
+  # source is compiled once
+  add_library(flexframe_app STATIC app/bench.cpp app/cli_common.cpp app/fe_cli.cpp app/plot.cpp
+                                   app/progress.cpp app/sweep.cpp app/view.cpp)
+  target_link_libraries(flexframe_app PUBLIC flexframe_models CLI11::CLI11 Threads::Threads)
+  add_executable(flexframe app/main.cpp)
+  target_link_libraries(flexframe PRIVATE flexframe_app)
   # `flexframe view`: the viewer page with three.js (npm ci in viewer/, scripts/install-deps.sh)
   # inlined at build time, carried by the program so that the pages it writes open offline
   set(FLEXFRAME_THREE_JS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/node_modules/three/build/three.module.js)
@@ -194,8 +199,8 @@ if(FLEXFRAME_BUILD_CLI)
               -DNAME=kViewerPage -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed-text.cmake
       DEPENDS ${page} cmake/embed-text.cmake
       COMMENT "Embedding the viewer page")
-    target_sources(flexframe PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
-    target_compile_definitions(flexframe PRIVATE FLEXFRAME_HAVE_VIEWER)
+    target_sources(flexframe_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
+    target_compile_definitions(flexframe_app PRIVATE FLEXFRAME_HAVE_VIEWER)
     set(FLEXFRAME_HAVE_VIEWER ON)
   else()
     message(WARNING "flexframe: three.js not found at ${FLEXFRAME_THREE_JS}: `flexframe view` "
@@ -208,8 +213,8 @@ if(FLEXFRAME_BUILD_CLI)
     find_package(MPI COMPONENTS CXX)
   endif()
   if(MPI_CXX_FOUND)
-    target_link_libraries(flexframe PRIVATE MPI::MPI_CXX)
-    target_compile_definitions(flexframe PRIVATE FLEXFRAME_HAVE_MPI)
+    target_link_libraries(flexframe_app PUBLIC MPI::MPI_CXX)
+    target_compile_definitions(flexframe_app PRIVATE FLEXFRAME_HAVE_MPI)
   else()
     message(STATUS "flexframe: no MPI (libopenmpi-dev): `flexframe sweep` runs in threads only")
   endif()

@@ -16,6 +16,7 @@
 #include "app/plot.hpp"
 #include "flexframe/core/assembler.hpp"
 #include "flexframe/core/errors.hpp"
+#include "flexframe/core/output_file.hpp"
 #include "flexframe/core/text.hpp"
 #include "models/bare_ode.hpp"
 #include "models/modal_reference.hpp"
@@ -146,14 +147,6 @@ double checked_budget(const StudyArgs& a) {
   if (a.budget.empty()) return 60.0;
   return number_option("--budget", a.budget, "a positive finite number of seconds (per run)",
                        [](double v) { return v > 0.0 && v <= 1e6; });
-}
-
-/// Writes `text` to `path` whole. @throws WriteError naming the path.
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  f.close();
-  if (!f) throw WriteError(path + ": cannot write");
 }
 
 /// Least-squares slope of log y against log x over the points with both positive.
@@ -503,7 +496,7 @@ int bench_wp(const StudyArgs& a) {
         << sig(r.wall, 6) << "," << sig(r.cpu, 6) << "," << stats_fields(r) << ","
         << (r.ok() ? sig(r.stats.last_step, 6) : "") << "," << sig(p.error, 6) << "\n";
   }
-  write_file(csv_path, csv.str());
+  write_output_file(csv_path, csv.str());
   std::cout << "wrote " << csv_path << " (" << plan.size() << " runs)\n";
 
   LogLogChart chart;
@@ -641,7 +634,7 @@ int bench_scaling(const StudyArgs& a) {
         << "," << sig(r.t_end, 6) << "," << r.result.repetitions << "," << sig(r.result.cpu, 6)
         << "," << sig(r.result.wall, 6) << "," << sig(r.per_second, 6) << ","
         << stats_fields(r.result) << "\n";
-  write_file(csv_path, csv.str());
+  write_output_file(csv_path, csv.str());
   std::cout << "wrote " << csv_path << " (" << rows.size() << " runs)\n";
 
   LogLogChart chart;

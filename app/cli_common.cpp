@@ -4,6 +4,7 @@
 
 #include "flexframe/core/assembler.hpp"
 #include "flexframe/core/errors.hpp"
+#include "flexframe/core/output_file.hpp"
 #include "flexframe/core/text.hpp"
 #include "models/scene.hpp"
 
@@ -16,9 +17,17 @@ double number_option(const std::string& flag, const std::string& text, const std
   double v = 0.0;
   std::string why;
   if (!parse_number(text, v, why))
-    throw ParameterError(flag + " must be " + rule + ", got '" + text + "' (" + why + ")");
-  if (!ok(v)) throw ParameterError(flag + " must be " + rule + ", got " + text);
+    throw ParameterError(flag + " must be " + rule + ", got '" + printable(text, 80) + "' (" + why +
+                         ")");
+  if (!ok(v)) throw ParameterError(flag + " must be " + rule + ", got " + printable(text, 80));
   return v;
+}
+
+void refuse_overwriting_input(const std::string& flag, const std::string& out,
+                              const std::string& input) {
+  if (out == input || same_file(out, input))
+    throw ParameterError(flag + " " + printable(out) + " is the input " + printable(input) +
+                         " itself; writing it would replace it: give another name");
 }
 
 bool positive_finite(double v) {
@@ -88,9 +97,18 @@ SolverOptions solver_options(const ModelSpec& spec, const RunArgs& a) {
     } else if (a.method == "rk4") {
       o.method = Method::rk4;
     } else {
-      throw ParameterError("--method must be ida, genalpha or rk4, got '" + a.method + "'");
+      throw ParameterError("--method must be ida, genalpha or rk4, got '" +
+                           printable(a.method, 40) + "'");
     }
   }
+  // an option the chosen method does not use is a mistake to point out, not to ignore
+  if (!a.dt.empty() && o.method == Method::ida)
+    throw ParameterError("--dt " + printable(a.dt, 40) +
+                         ": ida chooses its own steps; --dt is the step of --method genalpha or "
+                         "rk4 (--max-step bounds ida's steps)");
+  if (!a.rho_inf.empty() && o.method != Method::genalpha)
+    throw ParameterError("--rho-inf " + printable(a.rho_inf, 40) +
+                         ": only --method genalpha has a high-frequency damping rho_inf");
   if (!a.dt.empty()) o.dt = number_option("--dt", a.dt, seconds, positive_finite);
   if (!a.rho_inf.empty())
     o.rho_inf = number_option("--rho-inf", a.rho_inf, "a number from 0 to 1", finite);

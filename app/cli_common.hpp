@@ -23,6 +23,11 @@ extern std::string g_stage;
 double number_option(const std::string& flag, const std::string& text, const std::string& rule,
                      bool (*ok)(double));
 bool positive_finite(double v);
+
+/// @throws ParameterError when `out` names the same file as `input` (links followed: `./r.csv`,
+/// a link to it and `r.csv` are one file), which writing would replace.
+void refuse_overwriting_input(const std::string& flag, const std::string& out,
+                              const std::string& input);
 bool finite(double v);
 bool whole_count(double v);
 

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
@@ -105,7 +106,8 @@ int list_models() {
 
 int show_params(const std::string& name) {
   const ff::ModelSpec& spec = ff::find_model_or_scene(name);
-  std::cout << spec.name << ": " << spec.description << "\n";
+  // a scene's text is escaped when it is read; printable() again, so no listing depends on it
+  std::cout << ff::printable(spec.name) << ": " << ff::printable(spec.description) << "\n";
   if (spec.params.empty()) std::cout << "  (no parameters)\n";
   std::size_t w_name = 4, w_value = 7, w_unit = 4, w_range = 5;
   for (const ff::ParamSpec& p : spec.params) {
@@ -170,6 +172,7 @@ int run(const RunArgs& a) {
   o.stop_request = &g_signal;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);  // the terminal closed: stop as for SIGTERM, rows kept
   const auto out = ff::open_results(b.dae, path, std::move(sel));
   ff::ResultWriter& csv = *out;
   ValidityWarnings warnings(b.dae);
@@ -477,10 +480,20 @@ int plot_results(const PlotArgs& a) {
   ff::LinePlot p;
   p.out =
       a.out.empty() ? std::filesystem::path(a.results).replace_extension(".svg").string() : a.out;
-  if (p.out == a.results) throw ff::ParameterError("--out: would overwrite " + a.results);
+  for (const ff::ResultTable& t : tables) {
+    ff::cli::refuse_overwriting_input("--out", p.out, t.path);
+    for (const std::string& w : t.warnings) std::cerr << "warning: " << w << "\n";
+  }
   const std::vector<int> chosen = tables[0].select(a.vars);
+  // beyond this, the legend fills the figure and gnuplot takes minutes; nobody reads such a plot
+  constexpr std::size_t kMaxCurves = 100;
+  if (chosen.size() * tables.size() > kMaxCurves)
+    throw ff::ParameterError(std::to_string(chosen.size() * tables.size()) +
+                             " curves: a plot shows at most " + std::to_string(kMaxCurves) +
+                             "; choose fewer variables or files");
   std::string names;
-  for (int k : chosen) names += (names.empty() ? "" : ", ") + tables[0].names[k];
+  for (int k : chosen)
+    names += (names.empty() ? "" : ", ") + ff::printable(tables[0].names[k], 200);
   p.title = a.title.empty() ? std::filesystem::path(a.results).filename().string() : a.title;
   p.ylabel = a.ylabel.empty() ? (chosen.size() == 1 ? names : std::string("value")) : a.ylabel;
   const bool several = tables.size() > 1;
@@ -491,12 +504,27 @@ int plot_results(const PlotArgs& a) {
       const std::string& name = tables[0].names[k0];
       const int k = t.find(name);
       if (k < 0)
-        throw ff::ParameterError(t.path + ": has no variable " + name + " (which " + a.results +
+        throw ff::ParameterError(ff::printable(t.path) + ": has no variable " +
+                                 ff::printable(name) + " (which " + ff::printable(a.results) +
                                  " has); --vs compares the same variables");
       p.curves.push_back(
           {several ? name + " (" + file + ")" : name, t.columns[0], t.columns[k], f > 0});
     }
   }
+  // a curve without a finite value has nothing to draw; a plot of such curves alone is bad input
+  std::vector<ff::PlotCurve> drawable;
+  for (ff::PlotCurve& c : p.curves) {
+    const bool any = std::any_of(c.y.begin(), c.y.end(), [](double v) { return std::isfinite(v); });
+    if (any)
+      drawable.push_back(std::move(c));
+    else
+      std::cerr << "warning: " << ff::printable(c.title) << " has no finite value (its "
+                << c.y.size() << " values are nan or inf); it is not drawn\n";
+  }
+  if (drawable.empty())
+    throw ff::ParameterError(ff::printable(a.results) + ": " + names.substr(0, 200) +
+                             ": no finite value to plot");
+  p.curves = std::move(drawable);
   const std::string err = ff::plot_lines(p);
   if (!err.empty()) throw ff::WriteError(err);
   std::cout << "wrote " << p.out << " (" << p.curves.size()
@@ -508,6 +536,9 @@ int plot_results(const PlotArgs& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // beyond the file size limit (ulimit -f) a write fails with EFBIG and the run says so (exit
+  // 4), instead of SIGXFSZ ending the process without a word
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"flexframe: equation-based multibody models with flexible beams"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "flexframe " FLEXFRAME_VERSION_STRING);
@@ -726,6 +757,18 @@ int main(int argc, char** argv) {
       return kInputError;
     }
   }
+  // no option takes an empty value: `--t-end ''` or `--out ''` is a slip, not the default
+  std::vector<CLI::App*> commands = app.get_subcommands({});
+  commands.push_back(&app);
+  for (CLI::App* command : commands)
+    for (CLI::Option* opt : command->get_options())
+      if (opt->get_items_expected_max() > 0)
+        opt->check(CLI::Validator(
+            [](std::string& v) {
+              return v.empty() ? std::string("an empty value; give one, or leave the option out")
+                               : std::string();
+            },
+            "", "nonempty"));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -752,6 +795,7 @@ int main(int argc, char** argv) {
     if (sweep_cmd->parsed()) {
       std::signal(SIGINT, on_signal);
       std::signal(SIGTERM, on_signal);
+      std::signal(SIGHUP, on_signal);
       const int code = ff::cli::sweep(swa, &g_signal);
       return code == 130 ? 128 + (g_signal ? g_signal : SIGINT) : code;
     }

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "flexframe/core/errors.hpp"
+#include "flexframe/core/output_file.hpp"
 #include "flexframe/core/results.hpp"
 #include "flexframe/core/text.hpp"
 
@@ -33,8 +34,11 @@ std::string quote(const std::string& s) {
   return q + "'";
 }
 
-/// Runs gnuplot on `script`; empty on success, else why not.
-std::string run_gnuplot(const std::string& script, const std::string& svg) {
+/// Runs gnuplot on `script`, which draws into `file`'s temporary (`set output` first), then moves
+/// the drawing onto the target; empty on success, else why not. @throws WriteError when the
+/// drawing cannot be put in place.
+std::string run_gnuplot(const std::string& script, OutputFile& file) {
+  const std::string& out = file.where().path;
   // Without gnuplot the shell exits at once, and writing the script into its closed pipe would
   // raise SIGPIPE and end the whole program (status 141, a race the sanitizer build lost):
   // ignored here, the write fails quietly and the shell's status says why.
@@ -44,15 +48,17 @@ std::string run_gnuplot(const std::string& script, const std::string& svg) {
     std::signal(SIGPIPE, previous);
     return "gnuplot could not be started";
   }
-  std::fwrite(script.data(), 1, script.size(), gp);
+  const std::string all = "set output " + quote(file.temporary()) + "\n" + script;
+  std::fwrite(all.data(), 1, all.size(), gp);
   const int status = pclose(gp);
   std::signal(SIGPIPE, previous);
   // the shell's 127: no such command
   if (status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 127)
     return "gnuplot is not installed (Debian: apt-get install gnuplot-nox, see "
            "scripts/install-deps.sh); no " +
-           svg;
-  if (status != 0) return "gnuplot failed for " + svg + " (is gnuplot-nox installed?)";
+           printable(out);
+  if (status != 0) return "gnuplot failed for " + printable(out) + " (is gnuplot-nox installed?)";
+  file.commit();
   return "";
 }
 
@@ -129,7 +135,6 @@ std::string line_plot_script(const LinePlot& p) {
   std::ostringstream script;
   script << (png ? "set terminal pngcairo size 1200,700 enhanced font 'sans,11'\n"
                  : "set terminal svg size 900,520 dynamic enhanced font 'sans,11'\n")
-         << "set output " << quote(p.out) << "\n"
          << "set title " << quote(p.title) << " noenhanced\n"
          << "set grid\nset key below\n"
          // room at the ends, so that points at the first and last time are not on the border
@@ -178,7 +183,9 @@ std::string line_plot_script(const LinePlot& p) {
 }
 
 std::string plot_lines(const LinePlot& p) {
-  return run_gnuplot(line_plot_script(p), p.out);
+  const std::string script = line_plot_script(p);
+  OutputFile file(p.out);
+  return run_gnuplot(script, file);
 }
 
 std::string plot(const Figure& fig) {
@@ -224,7 +231,6 @@ std::string plot_loglog(const LogLogChart& chart) {
   std::ostringstream script;
   script << std::setprecision(17);
   script << "set terminal svg size 900,700 dynamic enhanced font 'sans,11'\n"
-         << "set output " << quote(chart.svg) << "\n"
          << "set title " << quote(chart.title) << " noenhanced\n"
          << "set xlabel " << quote(chart.xlabel) << " noenhanced\n"
          << "set ylabel " << quote(chart.ylabel) << " noenhanced\n"
@@ -297,7 +303,8 @@ std::string plot_loglog(const LogLogChart& chart) {
   script << "plot ";
   for (std::size_t k = 0; k < plots.size(); ++k) script << (k ? ", \\\n  " : "") << plots[k];
   script << "\n";
-  return run_gnuplot(script.str(), chart.svg);
+  OutputFile file(chart.svg);
+  return run_gnuplot(script.str(), file);
 }
 
 }  // namespace flexframe

@@ -18,6 +18,7 @@
 
 #include "flexframe/core/assembler.hpp"
 #include "flexframe/core/errors.hpp"
+#include "flexframe/core/output_file.hpp"
 #include "flexframe/core/results.hpp"
 #include "flexframe/core/text.hpp"
 #include "models/scene.hpp"
@@ -316,6 +317,18 @@ int sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop_request) {
     for (const auto& [name, v] : grid[k]) sets[k].emplace_back(name, v.value);
     (void)resolve_params(spec, sets[k]);
   }
+  // the output names once, on the first combination's model, before any run: a misspelt
+  // --summary or --vars is one message, not a failed run per point of the grid
+  if (!grid.empty() && (!a.summary.empty() || !a.run.vars.empty())) {
+    const auto model = build_model(spec, resolve_params(spec, sets[0]));
+    const Dae dae = assemble(*model, spec.name);
+    if (!a.run.vars.empty()) (void)select_outputs(dae, a.run.vars, "--vars");
+    for (const std::string& name : a.summary) try {
+        (void)dae.find(name);
+      } catch (const ModelError& e) {
+        throw ParameterError(std::string("--summary: ") + e.what());
+      }
+  }
   const Ranks ranks = start_ranks();
   int jobs = ranks.mpi ? 1 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (!a.jobs.empty())
@@ -417,11 +430,9 @@ int sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop_request) {
       header += "," + csv_field(s + " final") + "," + csv_field(s + " max abs");
     header += ",wall time [s],rank,host";
     const std::string summary_path = a.out_dir + "/summary.csv";
-    const auto writer = std::make_unique<std::ofstream>(summary_path);
-    *writer << header << "\n";
-    for (const auto& [k, l] : lines) *writer << l << "\n";
-    writer->close();
-    if (!*writer) throw WriteError(summary_path + ": could not be written");
+    std::string summary = header + "\n";
+    for (const auto& [k, l] : lines) summary += l + "\n";
+    write_output_file(summary_path, summary);
     // the table on the terminal: the summary's columns, aligned
     std::vector<std::vector<std::string>> table{split_csv_line(header)};
     for (const auto& [k, l] : lines) table.push_back(split_csv_line(l));

@@ -10,9 +10,11 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <unordered_map>
 
 #include "app/cli_common.hpp"
 #include "flexframe/core/errors.hpp"
+#include "flexframe/core/output_file.hpp"
 #include "flexframe/core/results.hpp"
 #include "flexframe/core/text.hpp"
 
@@ -335,6 +337,10 @@ Placement placement(const Connections& c, const std::vector<BeamColumns>& beams,
   return p;
 }
 
+/// Coordinates and sizes a page draws at most [m]: WebGL computes in single precision, and
+/// beyond this a scene of metre-sized parts has no resolution left (1e308 overflows it to inf).
+constexpr double kMaxCoordinate = 1e9;
+
 Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
   Scene sc;
   // beams: X.node[k].r_0[1] (X = "beam" or "beam.segment[j]")
@@ -394,17 +400,26 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
   // the model; each is drawn once, and the nodes say which components meet where
   std::vector<FrameColumns> all_frames, frames;
   std::vector<int> group;  // per frame of all_frames: its node, an index into frames
+  // frames are compared only within a bucket of equal first values: linear in the frames
+  std::unordered_map<std::string, std::vector<int>> buckets;
   for (const std::string& name : frame_names) {
     FrameColumns f = frame_columns(t, name);
     if (!f.ok()) continue;
+    std::string key;
+    for (int i = 0; i < 3; ++i)
+      for (const Vec3Columns* v : {&f.r, &f.rows[0], &f.rows[1]})
+        key.append(reinterpret_cast<const char*>(v->c[i]->data()), sizeof(double));
+    std::vector<int>& bucket = buckets[key];
     int same_as = -1;
-    for (std::size_t g = 0; g < frames.size() && same_as < 0; ++g) {
+    for (std::size_t b = 0; b < bucket.size() && same_as < 0; ++b) {
+      const FrameColumns& o = frames[static_cast<std::size_t>(bucket[b])];
       bool same = true;
       for (int i = 0; i < 3 && same; ++i)
-        same = *f.r.c[i] == *frames[g].r.c[i] && *f.rows[0].c[i] == *frames[g].rows[0].c[i] &&
-               *f.rows[1].c[i] == *frames[g].rows[1].c[i];
-      if (same) same_as = static_cast<int>(g);
+        same = *f.r.c[i] == *o.r.c[i] && *f.rows[0].c[i] == *o.rows[0].c[i] &&
+               *f.rows[1].c[i] == *o.rows[1].c[i];
+      if (same) same_as = bucket[b];
     }
+    if (same_as < 0) bucket.push_back(static_cast<int>(frames.size()));
     if (same_as < 0) {
       same_as = static_cast<int>(frames.size());
       frames.push_back(f);
@@ -413,12 +428,13 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
     group.push_back(same_as);
   }
   if (beams.empty() && bodies.empty() && frames.empty())
-    throw ParameterError(t.path + ": nothing to draw: no beam node outputs (X.node[k].r_0), " +
+    throw ParameterError(printable(t.path) +
+                         ": nothing to draw: no beam node outputs (X.node[k].r_0), " +
                          "body centres (X.cm.r_0) or frames (X.r_0 with X.R.T) are recorded");
 
   // the rows shown: all, or evenly spaced ones with the first and the last
   const std::size_t rows = t.rows();
-  if (rows == 0) throw ParameterError(t.path + ": holds no rows");
+  if (rows == 0) throw ParameterError(printable(t.path) + ": holds no rows");
   const std::size_t shown = std::min(rows, std::max<std::size_t>(max_frames, 1));
   for (std::size_t j = 0; j < shown; ++j)
     sc.rows.push_back(shown == 1 ? 0 : (j * (rows - 1) + (shown - 1) / 2) / (shown - 1));
@@ -489,12 +505,25 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
     out.samples = static_cast<int>(out.frames.front().size());
     // a StiffBeam or FE body records no section: a square of 2 % of its length
     const double fallback = 0.02 * std::max(lengths[i], 1e-3);
-    out.height = beams[i].height ? (*beams[i].height)[0] : fallback;
-    out.width = beams[i].width ? (*beams[i].width)[0] : fallback;
+    auto side = [&](const std::vector<double>* c, const char* what) {
+      if (!c) return fallback;
+      const double v = c->empty() ? NAN : (*c)[0];
+      if (v > 0.0 && v <= kMaxCoordinate) return v;
+      std::cerr << "warning: " << printable(t.path) << ": " << printable(out.name) << ".shape."
+                << what << " is " << exact_text(v) << ", not a positive size up to "
+                << exact_text(kMaxCoordinate) << " m; drawn " << exact_text(fallback)
+                << " m (2 % of its length)\n";
+      return fallback;
+    };
+    out.height = side(beams[i].height, "height");
+    out.width = side(beams[i].width, "width");
     sc.beams.push_back(std::move(out));
   }
-  // every value drawn must be a number: a run that blew up is shown up to the first bad row
-  auto finite = [](const Vec3d& v) { return v.allFinite(); };
+  // every value drawn must be a number the page can draw: a run that blew up is shown up to the
+  // first bad row
+  auto finite = [](const Vec3d& v) {
+    return v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxCoordinate;
+  };
   std::size_t good = sc.rows.size();
   for (std::size_t i = 0; i < sc.rows.size() && good == sc.rows.size(); ++i) {
     bool ok = true;
@@ -505,11 +534,15 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
     for (const auto& f : sc.frames) ok = ok && finite(f.p[i]) && f.rows[i].allFinite();
     if (!ok) good = i;
   }
-  if (good == 0) throw ParameterError(t.path + ": the first row holds values that are not numbers");
+  if (good == 0)
+    throw ParameterError(printable(t.path) +
+                         ": the first row holds positions that are not numbers or lie beyond " +
+                         exact_text(kMaxCoordinate) + " m, which a page cannot draw");
   if (good < sc.rows.size()) {
-    std::cerr << "warning: " << t.path
-              << ": values that are not numbers from t = " << exact_text(sc.times[good])
-              << " s on; shown up to the row before\n";
+    std::cerr << "warning: " << printable(t.path)
+              << ": positions that are not numbers or lie beyond " << exact_text(kMaxCoordinate)
+              << " m from t = " << exact_text(sc.times[good]) << " s on; shown up to the row "
+              << "before\n";
     sc.rows.resize(good);
     sc.times.resize(good);
     for (auto& b : sc.beams) b.frames.resize(good);
@@ -527,9 +560,16 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
   }
   // a body as a steel sphere of its mass, kept visible: 1 % to 5 % of the scene's size
   const double size = std::max((sc.hi - sc.lo).norm(), 1e-3);
-  for (auto& b : sc.bodies)
+  for (auto& b : sc.bodies) {
+    if (!(b.mass >= 0.0 && std::isfinite(b.mass))) {
+      std::cerr << "warning: " << printable(t.path) << ": " << printable(b.name) << ".m is "
+                << exact_text(b.mass) << ", not a mass; drawn at 2 % of the scene's size\n";
+      b.radius = 0.02 * size;
+      continue;
+    }
     b.radius =
         std::clamp(std::cbrt(3.0 * b.mass / (4.0 * M_PI * 7800.0)), 0.01 * size, 0.05 * size);
+  }
   return sc;
 }
 
@@ -600,21 +640,6 @@ Scene make_scene(const ResultTable& t, double scale, std::size_t max_frames) {
   Numbers{j}(sc.hi);
   j += "]}}";
   return j;
-}
-
-/// Writes `text` to `path` through a temporary beside it, renamed into place when complete.
-void write_whole(const std::string& path, const std::string& text) {
-  const std::string tmp = incomplete_path(path);
-  std::ofstream out(tmp, std::ios::binary);
-  out << text;
-  out.close();
-  std::error_code ec;
-  if (out) std::filesystem::rename(tmp, path, ec);
-  if (!out || ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw WriteError(path + ": could not be written" + (ec ? " (" + ec.message() + ")" : ""));
-  }
 }
 
 /// Text for an XML attribute.
@@ -719,12 +744,12 @@ void write_vtk(const Scene& sc, const std::string& dir, const std::string& stem)
     cells("Lines", lines);
     cells("Polys", polys);
     v << "</Piece>\n</PolyData>\n</VTKFile>\n";
-    write_whole(dir + "/" + name, v.str());
+    write_output_file(dir + "/" + name, v.str());
     pvd << "<DataSet timestep=\"" << exact_text(sc.times[i]) << "\" part=\"0\" file=\""
         << xml_text(name) << "\"/>\n";
   }
   pvd << "</Collection>\n</VTKFile>\n";
-  write_whole(dir + "/" + stem + ".pvd", pvd.str());
+  write_output_file(dir + "/" + stem + ".pvd", pvd.str());
 }
 
 }  // namespace
@@ -739,6 +764,7 @@ int view(const ViewArgs& a) {
           : number_option("--max-frames", a.max_frames, "a whole number from 1 to 1e5",
                           [](double v) { return v >= 1.0 && v <= 1e5 && v == std::floor(v); });
   const ResultTable t = read_results(a.results);
+  for (const std::string& w : t.warnings) std::cerr << "warning: " << w << "\n";
   const Scene sc = make_scene(t, scale, static_cast<std::size_t>(frames));
   const std::filesystem::path source(a.results);
   const std::string stem = source.stem().string();
@@ -765,9 +791,8 @@ int view(const ViewArgs& a) {
   page.replace(at, placeholder.size(), scene_json(sc, stem, source.filename().string(), scale));
   const std::string out =
       a.out.empty() ? std::filesystem::path(a.results).replace_extension(".html").string() : a.out;
-  if (std::filesystem::path(out) == std::filesystem::path(a.results))
-    throw ParameterError("--out: would overwrite " + a.results);
-  write_whole(out, page);
+  refuse_overwriting_input("--out", out, a.results);
+  write_output_file(out, page);
   std::cout << "wrote " << out << " (" << (page.size() + 512 * 1024) / (1024 * 1024)
             << " MB, opens offline in a browser): " << what << "\n";
   return 0;

@@ -1,5 +1,7 @@
 #include "flexframe/components/joint_axis.hpp"
 
+#include <cmath>
+
 namespace flexframe {
 
 AxisVars declare_axis(Declaration& d, const Component& c, const AxisParams& p, const AxisNames& n) {
@@ -8,6 +10,19 @@ AxisVars declare_axis(Declaration& d, const Component& c, const AxisParams& p, c
   require(p.d >= 0.0 && std::isfinite(p.d), c, "d", "damping must be finite and >= 0", p.d);
   require(std::isfinite(p.rest), c, "rest", "spring rest position must be finite", p.rest);
   const bool free = !p.motion.has_value();
+  // Beyond 1e6 (rad: 160,000 turns; m: 1,000 km) a joint's coordinate is a slip, and its sine or
+  // its place keep no digits for the motion of a step; a prescribed motion sets both start values
+  // itself, so a start given with it would be silently ignored.
+  constexpr double kLargest = 1e6;
+  require(std::isfinite(p.start) && std::abs(p.start) <= kLargest, c, n.s,
+          std::string("start value must be finite and within ±1e6 [") + n.unit_s + "]", p.start);
+  require(std::isfinite(p.rate_start) && std::abs(p.rate_start) <= kLargest, c, n.v,
+          std::string("start value must be finite and within ±1e6 [") + n.unit_s + "/s]",
+          p.rate_start);
+  require(free || (p.start == 0.0 && p.rate_start == 0.0), c, n.s,
+          "a start value is given together with a prescribed motion, which sets the start "
+          "itself (s(0), ds/dt(0)); give one or the other; start",
+          p.start != 0.0 ? p.start : p.rate_start);
   require(free || !p.motion->jumps(), c, "axis.motion",
           "a prescribed coordinate cannot jump (a step has no finite velocity); use a ramp or a "
           "sine; step height",

@@ -214,6 +214,7 @@ Dae assemble(Model& model, const std::string& model_name, const AssembleOptions&
 
 Dae Assembler::run(Model& model, const std::string& model_name, const AssembleOptions& options) {
   Dae dae;
+  dae.model_components_ = model.share_components();
   dae.report_.model_name = model_name;
   Topology t = topology(model, dae.report_);
   const std::set<const Component*> roots = spanning_forest(t, dae.report_);

@@ -1,5 +1,7 @@
 // core/result_reader.cpp — read_results(): a CSV or MAT v4 result file back into columns, for
 // `flexframe plot` and `flexframe view`.
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -17,22 +19,29 @@
 
 namespace flexframe {
 
+void ResultTable::index_names() {
+  index_.clear();
+  index_.reserve(names.size());
+  for (std::size_t k = 0; k < names.size(); ++k)
+    index_.emplace(names[k], static_cast<int>(k));  // the first of equal names, as the scan
+}
+
 int ResultTable::find(const std::string& name) const {
+  if (!index_.empty()) {
+    const auto it = index_.find(name);
+    return it == index_.end() ? -1 : it->second;
+  }
   for (std::size_t k = 0; k < names.size(); ++k)
     if (names[k] == name) return static_cast<int>(k);
   return -1;
 }
 
 std::vector<int> ResultTable::select(const std::vector<std::string>& patterns) const {
-  std::vector<int> out;
+  std::vector<bool> chosen(names.size(), false);
   for (const std::string& p : patterns) {
     bool any = false;
     for (std::size_t k = 1; k < names.size(); ++k)
-      if (glob_match(p, names[k])) {
-        any = true;
-        if (std::find(out.begin(), out.end(), static_cast<int>(k)) == out.end())
-          out.push_back(static_cast<int>(k));
-      }
+      if (glob_match(p, names[k])) any = chosen[k] = true;
     if (any) continue;
     // names of the same component, else the first few
     const std::string stem = p.substr(0, p.find_first_of(".*?["));
@@ -42,18 +51,50 @@ std::vector<int> ResultTable::select(const std::vector<std::string>& patterns) c
     for (std::size_t k = 1; k < names.size() && hint.empty() && k <= 8; ++k)
       hint.push_back(names[k]);
     std::string list;
-    for (const std::string& h : hint) list += (list.empty() ? "" : ", ") + h;
-    throw ParameterError(path + ": no variable matches '" + p + "' (" +
+    for (const std::string& h : hint) list += (list.empty() ? "" : ", ") + printable(h, 100);
+    throw ParameterError(printable(path) + ": no variable matches '" + printable(p) + "' (" +
                          std::to_string(names.size() - 1) + " variables, e.g. " + list + ")");
   }
-  std::sort(out.begin(), out.end());
+  std::vector<int> out;
+  for (std::size_t k = 1; k < names.size(); ++k)
+    if (chosen[k]) out.push_back(static_cast<int>(k));
   return out;
 }
 
 namespace {
 
 [[noreturn]] void bad(const std::string& path, const std::string& why) {
-  throw ParameterError(path + ": " + why);
+  throw ParameterError(printable(path) + ": " + why);
+}
+
+/// A CSV line is at most this long: a header of a million names of 60 characters fits, and an
+/// input without line breaks (a device, a binary file) ends with a message, not a hang.
+constexpr std::size_t kMaxLine = std::size_t{64} << 20;
+/// Limits on what a result file names: a million variables (a 20,000-element beam's nodes have
+/// 360,000 outputs), each name at most 1,000 bytes (Modelica's longest paths are a few hundred).
+constexpr std::size_t kMaxVariables = 1000000, kMaxNameLength = 1000;
+
+/// The next line of `in` without its line break, at most kMaxLine long; false at the end of the
+/// file. `ended` says whether a line break ended it (a killed writer's last row has none).
+bool read_line(std::istream& in, const std::string& path, long number, std::string& line,
+               bool& ended) {
+  line.clear();
+  ended = false;
+  std::streambuf* sb = in.rdbuf();
+  for (;;) {
+    const int c = sb->sbumpc();
+    if (c == std::char_traits<char>::eof()) break;
+    if (c == '\n') {
+      ended = true;
+      break;
+    }
+    if (line.size() == kMaxLine)
+      bad(path, "line " + std::to_string(number) + " is longer than " +
+                    std::to_string(kMaxLine >> 20) + " MiB: not a result file");
+    line.push_back(static_cast<char>(c));
+  }
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  return ended || !line.empty();
 }
 
 ResultTable read_csv(const std::string& path) {
@@ -62,24 +103,31 @@ ResultTable read_csv(const std::string& path) {
   ResultTable t;
   t.path = path;
   std::string line;
-  if (!std::getline(in, line)) bad(path, "is empty; a result file starts with a header line");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
+  bool ended = false;
+  if (!read_line(in, path, 1, line, ended))
+    bad(path, "is empty; a result file starts with a header line");
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
   t.names = split_csv_line(line);
   if (t.names.empty() || t.names[0] != "time")
     bad(path, "is not a result file: its header must start with 'time', got '" +
-                  t.names[0].substr(0, 40) + "'");
+                  printable(t.names[0], 40) + "'");
   t.columns.resize(t.names.size());
   long number = 1;
-  while (std::getline(in, line)) {
+  while (read_line(in, path, number + 1, line, ended)) {
     ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
-    std::size_t k = 0, at = 0;
-    for (; at <= line.size(); ++k) {
+    std::vector<double> row;
+    row.reserve(t.names.size());
+    std::string error;
+    std::size_t at = 0;
+    while (at <= line.size() && error.empty()) {
       const std::size_t end = std::min(line.find(',', at), line.size());
-      if (k >= t.names.size())
-        bad(path, "line " + std::to_string(number) + " has more than the header's " +
-                      std::to_string(t.names.size()) + " fields");
+      const std::size_t k = row.size();
+      if (k >= t.names.size()) {
+        error = "line " + std::to_string(number) + " has more than the header's " +
+                std::to_string(t.names.size()) + " fields";
+        break;
+      }
       double v = 0.0;
       const char* first = line.data() + at;
       const char* last = line.data() + end;
@@ -91,15 +139,28 @@ ResultTable read_csv(const std::string& path) {
       } else {
         const auto r = std::from_chars(first, last, v);
         if (r.ec != std::errc() || r.ptr != last)
-          bad(path, "line " + std::to_string(number) + ", column " + std::to_string(k + 1) + " (" +
-                        t.names[k] + "): not a number: '" + field.substr(0, 40) + "'");
+          error = "line " + std::to_string(number) + ", column " + std::to_string(k + 1) + " (" +
+                  printable(t.names[k], 80) + "): not a number: '" + printable(field, 40) + "'";
       }
-      t.columns[k].push_back(v);
+      row.push_back(v);
       at = end + 1;
     }
-    if (k != t.names.size())
-      bad(path, "line " + std::to_string(number) + " has " + std::to_string(k) +
-                    " fields, the header " + std::to_string(t.names.size()));
+    if (error.empty() && row.size() != t.names.size())
+      error = "line " + std::to_string(number) + " has " + std::to_string(row.size()) +
+              " fields, the header " + std::to_string(t.names.size());
+    if (!error.empty()) {
+      // the last line of a file whose writer was killed mid-row has no line break: it is left
+      // out, and the rows before it are the result
+      if (!ended) {
+        t.warnings.push_back(printable(path) + ": its last line (" + std::to_string(number) +
+                             ") is cut short, as a run killed while writing leaves it; it is "
+                             "left out (" +
+                             error + ")");
+        break;
+      }
+      bad(path, error);
+    }
+    for (std::size_t k = 0; k < row.size(); ++k) t.columns[k].push_back(row[k]);
   }
   return t;
 }
@@ -115,7 +176,8 @@ struct MatMatrix {
   }
 };
 
-std::map<std::string, MatMatrix> read_mat_matrices(const std::string& path) {
+std::map<std::string, MatMatrix> read_mat_matrices(const std::string& path,
+                                                   std::vector<std::string>& warnings) {
   std::ifstream in(path, std::ios::binary);
   if (!in) bad(path, std::string("cannot be read (") + std::strerror(errno) + ")");
   std::map<std::string, MatMatrix> out;
@@ -144,13 +206,13 @@ std::map<std::string, MatMatrix> read_mat_matrices(const std::string& path) {
     const auto left = static_cast<std::size_t>(std::max<std::streamoff>(size - in.tellg(), 0));
     if (h[1] != 0 && static_cast<std::size_t>(h[2]) > left / static_cast<std::size_t>(kBytes[p]) /
                                                           static_cast<std::size_t>(h[1]))
-      bad(path, "matrix '" + name + "' claims " + std::to_string(h[1]) + " x " +
+      bad(path, "matrix '" + printable(name, 60) + "' claims " + std::to_string(h[1]) + " x " +
                     std::to_string(h[2]) + " values, more than the file holds");
     const std::size_t count = static_cast<std::size_t>(h[1]) * static_cast<std::size_t>(h[2]);
     std::vector<char> raw(count * static_cast<std::size_t>(kBytes[p]));
     in.read(raw.data(), static_cast<std::streamsize>(raw.size()));
     if (static_cast<std::size_t>(in.gcount()) != raw.size())
-      bad(path, "ends inside matrix '" + name + "'");
+      bad(path, "ends inside matrix '" + printable(name, 60) + "'");
     MatMatrix mm;
     mm.rows = h[1];
     mm.cols = h[2];
@@ -192,6 +254,14 @@ std::map<std::string, MatMatrix> read_mat_matrices(const std::string& path) {
       }
     }
     out[name] = std::move(mm);
+    // data_2 is the last matrix of a result file; what follows it is the column a killed
+    // writer had begun (its header counts only the complete ones)
+    if (name == "data_2" && in.tellg() < size) {
+      warnings.push_back(printable(path) + ": " + std::to_string(size - in.tellg()) +
+                         " bytes after data_2 are left out (a run killed while writing leaves "
+                         "part of a row there)");
+      break;
+    }
   }
   return out;
 }
@@ -211,7 +281,8 @@ std::vector<std::string> mat_strings(const MatMatrix& m, bool transposed) {
 }
 
 ResultTable read_mat(const std::string& path) {
-  const std::map<std::string, MatMatrix> mats = read_mat_matrices(path);
+  std::vector<std::string> warnings;
+  const std::map<std::string, MatMatrix> mats = read_mat_matrices(path, warnings);
   auto need = [&](const char* name) -> const MatMatrix& {
     const auto it = mats.find(name);
     if (it == mats.end())
@@ -222,10 +293,12 @@ ResultTable read_mat(const std::string& path) {
   const MatMatrix& aclass = need("Aclass");
   const std::vector<std::string> ac = mat_strings(aclass, false);
   if (ac.empty() || ac[0] != "Atrajectory")
-    bad(path, "is a MAT file but not a trajectory (Aclass '" + (ac.empty() ? "" : ac[0]) + "')");
+    bad(path, "is a MAT file but not a trajectory (Aclass '" +
+                  (ac.empty() ? "" : printable(ac[0], 40)) + "')");
   const bool transposed = ac.size() >= 4 && ac[3] == "binTrans";
   ResultTable t;
   t.path = path;
+  t.warnings = std::move(warnings);
   t.names = mat_strings(need("name"), transposed);
   const MatMatrix& info = need("dataInfo");
   const std::size_t n = t.names.size();
@@ -236,7 +309,8 @@ ResultTable read_mat(const std::string& path) {
     const double v = transposed ? info.at(field, static_cast<std::int32_t>(k))
                                 : info.at(static_cast<std::int32_t>(k), field);
     if (!(std::abs(v) <= 2147483647.0) || v != std::floor(v))
-      bad(path, "dataInfo of " + t.names[k] + " holds " + exact_text(v) + ", not a column");
+      bad(path, "dataInfo of " + printable(t.names[k], 80) + " holds " + exact_text(v) +
+                    ", not a column");
     return static_cast<long>(v);
   };
   const MatMatrix& data2 = need("data_2");
@@ -256,7 +330,7 @@ ResultTable read_mat(const std::string& path) {
     c.resize(static_cast<std::size_t>(times));
     if (matrix == 2 || (matrix == 0 && k == 0)) {
       if (col < 0 || col >= width2)
-        bad(path, t.names[k] + ": dataInfo column " + std::to_string(signed_col) +
+        bad(path, printable(t.names[k], 80) + ": dataInfo column " + std::to_string(signed_col) +
                       " outside data_2's " + std::to_string(width2));
       for (std::int32_t i = 0; i < times; ++i)
         c[static_cast<std::size_t>(i)] = sign * value(data2, static_cast<std::int32_t>(col), i);
@@ -264,12 +338,12 @@ ResultTable read_mat(const std::string& path) {
                (transposed ? d1->second.cols : d1->second.rows) >= 1) {
       const std::int32_t width1 = transposed ? d1->second.rows : d1->second.cols;
       if (col < 0 || col >= width1)
-        bad(path, t.names[k] + ": dataInfo column " + std::to_string(signed_col) +
+        bad(path, printable(t.names[k], 80) + ": dataInfo column " + std::to_string(signed_col) +
                       " outside data_1's " + std::to_string(width1));
       const double v = sign * value(d1->second, static_cast<std::int32_t>(col), 0);
       std::fill(c.begin(), c.end(), v);  // a parameter: constant in time
     } else {
-      bad(path, t.names[k] + ": dataInfo names matrix " + std::to_string(matrix) +
+      bad(path, printable(t.names[k], 80) + ": dataInfo names matrix " + std::to_string(matrix) +
                     ", which the file does not have");
     }
   }
@@ -287,7 +361,27 @@ bool is_mat(const std::string& path) {
 }  // namespace
 
 ResultTable read_results(const std::string& path) {
-  return is_mat(path) ? read_mat(path) : read_csv(path);
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    bad(path, std::string("cannot be read (") + std::strerror(errno) + ")");
+  if (S_ISDIR(st.st_mode)) bad(path, "is a folder, not a result file");
+  const bool mat = is_mat(path);
+  // a MAT file is read by its sizes, so it must be a file; CSV may come through a pipe
+  if (mat && !S_ISREG(st.st_mode))
+    bad(path, "is not a regular file; a MAT result is read from a file (CSV can come from a pipe)");
+  if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode) && !S_ISCHR(st.st_mode))
+    bad(path, "is not a file or a pipe");
+  ResultTable t = mat ? read_mat(path) : read_csv(path);
+  if (t.names.size() > kMaxVariables)
+    bad(path, "has " + std::to_string(t.names.size()) + " variables, more than the " +
+                  std::to_string(kMaxVariables) + " a result file may have");
+  for (std::size_t k = 0; k < t.names.size(); ++k)
+    if (t.names[k].size() > kMaxNameLength)
+      bad(path, "variable " + std::to_string(k + 1) + "'s name is " +
+                    std::to_string(t.names[k].size()) + " bytes long, more than " +
+                    std::to_string(kMaxNameLength) + " ('" + printable(t.names[k], 60) + "')");
+  t.index_names();
+  return t;
 }
 
 }  // namespace flexframe

@@ -1,5 +1,7 @@
 #include "flexframe/core/results.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,6 +14,8 @@
 
 #include "flexframe/core/dae.hpp"
 #include "flexframe/core/errors.hpp"
+#include "flexframe/core/output_file.hpp"
+#include "flexframe/core/text.hpp"
 
 namespace flexframe {
 
@@ -40,15 +44,6 @@ std::string incomplete_path(const std::string& path) {
 }
 
 namespace {
-
-/// True when `path` is written in place: it exists and is not a regular file (a device, a pipe),
-/// or it is a symbolic link (/dev/stdout -> /proc/self/fd/1: renaming a file onto it would
-/// replace the link), or it lies under /dev or /proc.
-bool special_file(const std::string& path) {
-  if (path.rfind("/dev/", 0) == 0 || path.rfind("/proc/", 0) == 0) return true;
-  struct stat st;
-  return ::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
-}
 
 bool ends_with_mat(const std::string& path) {
   if (path.size() < 4) return false;
@@ -124,24 +119,126 @@ OutputSelection select_outputs(const Dae& dae, const std::vector<std::string>& p
 
 // ---- the life cycle
 
-ResultWriter::ResultWriter(const std::string& path, std::vector<int> columns, bool regular_only)
-    : columns_(std::move(columns)),
-      path_(path),
-      writing_(special_file(path) ? path : incomplete_path(path)) {
-  if (regular_only && writing_ == path_)
-    throw WriteError(path +
-                     ": a MAT file's header holds its row count, which is known only at "
-                     "the end, so it is written to a regular file of its own, not to a "
-                     "pipe, a device or a link (CSV can go there)");
-  // the program's own standard streams are written through their FILE, so that the rows and
-  // the program's messages keep their order and neither overwrites the other
-  if (path == "/dev/stdout" || path == "/dev/stderr") {
-    file_ = path == "/dev/stdout" ? stdout : stderr;
-    borrowed_ = true;
+namespace {
+
+[[noreturn]] void busy(const std::string& path, const std::string& incomplete) {
+  throw WriteError(printable(path) + ": another run is writing it now (its rows go to " +
+                   printable(incomplete) +
+                   "); wait for that run to end, or give this one another --out");
+}
+
+/// flock(LOCK_EX | LOCK_NB): false when another open file holds the lock. A file system without
+/// locks (some network ones) counts as unlocked.
+bool try_lock(int fd) {
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return true;
+  return errno != EWOULDBLOCK;
+}
+
+}  // namespace
+
+ResultWriter::ResultWriter(const std::string& path, std::vector<int> columns, bool regular_only,
+                           std::size_t row_size)
+    : columns_(std::move(columns)), path_(path) {
+  for (std::size_t k = 0; k < columns_.size(); ++k)
+    if (columns_[k] < 0 || (row_size > 0 && static_cast<std::size_t>(columns_[k]) >= row_size))
+      throw ParameterError(printable(path) + ": column " + std::to_string(k + 1) + " reads y[" +
+                           std::to_string(columns_[k]) + "], outside y (" +
+                           std::to_string(row_size) + " values" +
+                           (row_size == 0 ? ": indices start at 0"
+                                          : ", indices 0 to " + std::to_string(row_size - 1)) +
+                           ")");
+  const OutputPath out = resolve_output(path);
+  if (out.in_place) {
+    if (regular_only)
+      throw WriteError(printable(path) +
+                       ": a MAT file's header holds its row count, which is known only at the "
+                       "end, so it is written to a regular file, not to a pipe, a device or a "
+                       "standard stream (CSV can go there)");
+    writing_ = path;
+    // the program's own standard streams are written through their FILE, so that the rows and
+    // the program's messages keep their order and neither overwrites the other
+    if (out.stream_fd == 1 || out.stream_fd == 2) {
+      file_ = out.stream_fd == 1 ? stdout : stderr;
+      borrowed_ = true;
+      return;
+    }
+    // a device or a FIFO: from its start, never appended to (O_APPEND) nor replaced
+    const int fd = open_in_place(out);
+    file_ = ::fdopen(fd, "wb");
+    if (!file_) {
+      const int err = errno;
+      ::close(fd);
+      fail("cannot be opened for writing", err);
+    }
     return;
   }
-  file_ = std::fopen(writing_.c_str(), writing_ == path_ ? "ab" : "wb");
-  if (!file_) fail("cannot create", errno);
+  target_ = out.target;
+  writing_ = incomplete_path(out.target);
+  claim_incomplete();
+  // This run's rows go to a file of its own until the first row, so that a run that fails
+  // before it leaves the rows of an earlier failed run in the incomplete file. It is new and
+  // named by no one else: its lock, taken for when it becomes the incomplete file, never waits.
+  int fd = -1;
+  try {
+    temporary_ = create_temporary_beside(writing_);
+    fd = ::open(temporary_.c_str(), O_RDWR | O_TRUNC | O_CLOEXEC);
+    if (fd >= 0) ::flock(fd, LOCK_EX | LOCK_NB);
+    file_ = fd >= 0 ? ::fdopen(fd, "w+b") : nullptr;
+    if (!file_) fail("cannot create", errno);
+  } catch (...) {
+    if (fd >= 0 && !file_) ::close(fd);
+    if (!temporary_.empty()) std::remove(temporary_.c_str());
+    release_incomplete();
+    throw;
+  }
+}
+
+void ResultWriter::claim_incomplete() {
+  // open the incomplete file (made if absent) and lock it; if it was renamed or removed between
+  // the open and the lock (the other run committed), the name now means another file: again
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    int fd = ::open(writing_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    bool created = fd >= 0;
+    if (!created && errno == EEXIST) fd = ::open(writing_.c_str(), O_RDWR | O_CLOEXEC);
+    if (fd < 0) {
+      if (errno == ENOENT) continue;
+      fail("cannot create", errno);
+    }
+    if (!try_lock(fd)) {
+      ::close(fd);
+      busy(path_, writing_);
+    }
+    struct stat held {
+    }, named{};
+    if (::fstat(fd, &held) == 0 && ::stat(writing_.c_str(), &named) == 0 &&
+        held.st_dev == named.st_dev && held.st_ino == named.st_ino) {
+      lock_fd_ = fd;
+      created_incomplete_ = created;
+      return;
+    }
+    ::close(fd);
+  }
+  busy(path_, writing_);
+}
+
+void ResultWriter::release_incomplete() {
+  if (lock_fd_ < 0) return;
+  // an empty incomplete file made only to hold the lock goes; an earlier run's rows stay
+  struct stat st {};
+  if (created_incomplete_ && ::fstat(lock_fd_, &st) == 0 && st.st_size == 0)
+    ::unlink(writing_.c_str());
+  ::close(lock_fd_);
+  lock_fd_ = -1;
+}
+
+void ResultWriter::publish_rows() {
+  // the first row: this run's file becomes the incomplete file, replacing an earlier run's
+  if (temporary_.empty()) return;
+  if (std::rename(temporary_.c_str(), writing_.c_str()) != 0)
+    fail("cannot rename its rows into place", errno);
+  temporary_.clear();
+  ::close(lock_fd_);  // the old incomplete file; this one is locked through file_
+  lock_fd_ = -1;
 }
 
 void ResultWriter::close_file() {
@@ -152,39 +249,44 @@ void ResultWriter::close_file() {
 }
 
 ResultWriter::~ResultWriter() {
-  if (!file_) return;
-  try {
-    close_file();  // a failure here has nowhere to go: the run has already failed
-  } catch (const WriteError&) {
+  if (file_) {
+    try {
+      close_file();  // a failure here has nowhere to go: the run has already failed
+    } catch (const WriteError&) {
+    }
   }
-  if (!committed_ && rows_ == 0 && writing_ != path_) std::remove(writing_.c_str());
+  if (!committed_ && !temporary_.empty()) std::remove(temporary_.c_str());
+  release_incomplete();
 }
 
 void ResultWriter::abandon() {
   try {
-    close_file();
+    if (file_) close_file();
   } catch (const WriteError&) {
   }
-  if (writing_ != path_) std::remove(writing_.c_str());
+  if (!temporary_.empty()) std::remove(temporary_.c_str());
+  temporary_.clear();
+  release_incomplete();
   throw;
 }
 
 void ResultWriter::fail(const char* what, int err) const {
-  throw WriteError(writing_ + ": " + what + ": " + std::strerror(err));
+  throw WriteError(printable(writing_) + ": " + what + ": " + std::strerror(err));
 }
 
 void ResultWriter::write(const void* data, std::size_t n) {
-  if (!file_) throw WriteError(path_ + ": written to after commit()");
+  if (!file_) throw WriteError(printable(path_) + ": written to after commit()");
   if (std::fwrite(data, 1, n, file_) != n) fail("cannot write", errno);
 }
 
 void ResultWriter::row_written() {
   ++rows_;
+  if (rows_ == 1) publish_rows();
   if (std::chrono::steady_clock::now() - last_flush_ >= std::chrono::seconds(1)) flush();
 }
 
 void ResultWriter::flush() {
-  if (!file_) throw WriteError(path_ + ": flushed after commit()");
+  if (!file_) throw WriteError(printable(path_) + ": flushed after commit()");
   finish_header();
   if (std::fflush(file_) != 0) fail("cannot write", errno);
   last_flush_ = std::chrono::steady_clock::now();
@@ -192,18 +294,37 @@ void ResultWriter::flush() {
 
 void ResultWriter::commit() {
   flush();
-  close_file();
+  if (target_.empty()) {  // written in place
+    close_file();
+    committed_ = true;
+    return;
+  }
+  // renamed while this run still holds its lock, so no other run can take the incomplete name
+  // between the rename and the lock's release
+  const std::string& from = temporary_.empty() ? writing_ : temporary_;
+  struct stat old {};
+  if (::stat(target_.c_str(), &old) == 0 && S_ISREG(old.st_mode))
+    ::fchmod(::fileno(file_), old.st_mode & 07777);  // a replaced file keeps its permissions
+  if (std::rename(from.c_str(), target_.c_str()) != 0) {
+    const int err = errno;
+    close_file();
+    throw WriteError(printable(from) + ": cannot rename to " + printable(path_) + ": " +
+                     std::strerror(err) + "; the complete result is in " + printable(from));
+  }
+  temporary_.clear();
   committed_ = true;
-  if (writing_ != path_ && std::rename(writing_.c_str(), path_.c_str()) != 0)
-    throw WriteError(writing_ + ": cannot rename to " + path_ + ": " + std::strerror(errno) +
-                     "; the complete result is in " + writing_);
+  close_file();
+  release_incomplete();  // only when the run ended before its first row: nothing else holds it
 }
 
 // ---- CSV
 
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& names,
-                     std::vector<int> columns)
-    : ResultWriter(path, std::move(columns)) {
+                     std::vector<int> columns, std::size_t row_size)
+    : ResultWriter(path, std::move(columns), false, row_size) {
+  if (names.size() != columns_.size())
+    throw ParameterError(printable(path) + ": " + std::to_string(names.size()) + " names for " +
+                         std::to_string(columns_.size()) + " columns");
   std::string header = "time";
   for (const std::string& n : names) {
     // RFC 4180: quote names that hold a comma, as Modelica's R.T[1,1] does
@@ -278,8 +399,9 @@ std::string mat_text_columns(const char* name, const std::vector<std::string>& s
 }  // namespace
 
 MatWriter::MatWriter(const std::string& path, const std::vector<std::string>& names,
-                     std::vector<int> columns, const std::vector<std::string>& descriptions)
-    : ResultWriter(path, std::move(columns), /*regular_only=*/true) {
+                     std::vector<int> columns, const std::vector<std::string>& descriptions,
+                     std::size_t row_size)
+    : ResultWriter(path, std::move(columns), /*regular_only=*/true, row_size) {
   try {
     if (names.size() != columns_.size() ||
         (!descriptions.empty() && descriptions.size() != names.size()))
@@ -373,14 +495,18 @@ void MatWriter::write_counts() {
 
 std::unique_ptr<ResultWriter> open_results(const std::string& path,
                                            const std::vector<std::string>& names,
-                                           std::vector<int> columns) {
-  if (ends_with_mat(path)) return std::make_unique<MatWriter>(path, names, std::move(columns));
-  return std::make_unique<CsvWriter>(path, names, std::move(columns));
+                                           std::vector<int> columns, std::size_t row_size) {
+  if (ends_with_mat(path))
+    return std::make_unique<MatWriter>(path, names, std::move(columns), std::vector<std::string>{},
+                                       row_size);
+  return std::make_unique<CsvWriter>(path, names, std::move(columns), row_size);
 }
 
 std::unique_ptr<ResultWriter> open_results(const Dae& dae, const std::string& path,
                                            OutputSelection selection) {
-  auto writer = open_results(path, selection.names, std::move(selection.variables));
+  const std::size_t row_size = static_cast<std::size_t>(dae.full_size()) +
+                               (selection.derived ? dae.derived_names().size() : 0);
+  auto writer = open_results(path, selection.names, std::move(selection.variables), row_size);
   if (selection.derived) {
     // a row's derived outputs after its unknowns, in buffers the writer owns
     struct Rows {

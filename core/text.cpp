@@ -1,5 +1,6 @@
 #include "flexframe/core/text.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -37,6 +38,64 @@ std::string join(const std::vector<std::string>& items, const std::string& sep, 
   for (std::size_t i = 0; i < items.size() && i < limit; ++i) s += (i ? sep : "") + items[i];
   if (items.size() > limit) s += sep + "... (" + std::to_string(items.size() - limit) + " more)";
   return s;
+}
+
+namespace {
+
+/// The length of the valid UTF-8 sequence at s[i] (1 to 4), or 0 if none starts there.
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[i + k]); };
+  const auto cont = [&](std::size_t k) { return i + k < s.size() && (b(k) & 0xC0) == 0x80; };
+  const unsigned char c = b(0);
+  if (c < 0x80) return 1;
+  if (c >= 0xC2 && c <= 0xDF) return cont(1) ? 2 : 0;
+  if (c >= 0xE0 && c <= 0xEF) {
+    if (!cont(1) || !cont(2)) return 0;
+    if (c == 0xE0 && b(1) < 0xA0) return 0;  // overlong
+    if (c == 0xED && b(1) > 0x9F) return 0;  // UTF-16 surrogates
+    return 3;
+  }
+  if (c >= 0xF0 && c <= 0xF4) {
+    if (!cont(1) || !cont(2) || !cont(3)) return 0;
+    if (c == 0xF0 && b(1) < 0x90) return 0;  // overlong
+    if (c == 0xF4 && b(1) > 0x8F) return 0;  // beyond U+10FFFF
+    return 4;
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::string printable(std::string_view s, std::size_t max_bytes) {
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  const std::size_t n = std::min(s.size(), max_bytes);
+  out.reserve(n);
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const std::size_t len = utf8_length(s, i);
+    if (len > 1 && i + len > n) break;  // a character cut by the limit
+    if (len == 1 && c >= 0x20 && c != 0x7F) {
+      out += static_cast<char>(c);
+    } else if (len == 2 && c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0) {
+      const unsigned char c1 = static_cast<unsigned char>(s[i + 1]);  // C1 control U+0080..U+009F
+      out += "\\u00";
+      out += hex[c1 >> 4];
+      out += hex[c1 & 15];
+    } else if (len > 1) {
+      out.append(s.substr(i, len));
+    } else {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+      i += 1;
+      continue;
+    }
+    i += len == 0 ? 1 : len;
+  }
+  if (i < s.size()) out += "... (" + std::to_string(s.size() - i) + " more bytes)";
+  return out;
 }
 
 }  // namespace flexframe

@@ -5,11 +5,32 @@ add_library(flexframe_test_support STATIC support.cpp)
 target_link_libraries(flexframe_test_support PUBLIC flexframe_models GTest::gtest)
 target_include_directories(flexframe_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 
-# One executable per test file: tests/<dir>/<name>_test.cpp -> <name>_test.
+# One executable per test file: tests/<dir>/<name>_test.cpp -> <name>_test, its tests labelled
+# <dir>. LONG lists the tests (as --gtest_filter patterns) that only repeat code paths at length:
+# physics over long runs or large models, whose residuals, Jacobians, steps and writers shorter
+# tests already take. They are labelled `long`, and the sanitizer half of CI (.ci/run) leaves
+# them out: under AddressSanitizer at -O1 a run is 10 to 15 times slower and finds nothing a
+# short run of the same code would not. LONG "*" marks a whole file, which a sanitizer build
+# then does not build at all.
 function(flexframe_test dir name)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "LONG")
+  if(FLEXFRAME_SANITIZE AND arg_LONG STREQUAL "*")
+    message(STATUS "flexframe: ${name}_test is not built with the sanitizers: all its tests are long")
+    return()
+  endif()
   add_executable(${name}_test ${dir}/${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE flexframe_test_support GTest::gmock GTest::gtest_main)
-  gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+  if(NOT arg_LONG)
+    gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+  elseif(arg_LONG STREQUAL "*")
+    gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+  else()
+    list(JOIN arg_LONG ":" long)
+    gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 TEST_FILTER "-${long}"
+                         PROPERTIES LABELS ${dir})
+    gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 TEST_FILTER "${long}"
+                         PROPERTIES LABELS long)
+  endif()
 endfunction()
 
 flexframe_test(core graph)
@@ -23,41 +44,47 @@ flexframe_test(core results)
 target_link_options(allocation_test PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 # evaluates one Dae from two std::threads
 find_package(Threads REQUIRED)
+flexframe_test(core output_file)
 flexframe_test(core reentrant)
 target_link_libraries(reentrant_test PRIVATE Threads::Threads)
 flexframe_test(components kinematics)
 flexframe_test(components residuals)
-flexframe_test(components beam)
-flexframe_test(components modal_beam)
-flexframe_test(components fe_body)
+flexframe_test(components beam LONG BeamStatics.DampedMotionSettlesOnTheClosedFormsByOneSecond)
+flexframe_test(components modal_beam LONG ModalBeam.AutoMeetsItsTargetOnTheTipHistory
+               ModalBeam.TipHistoryFollowsTheFullBeam)
+flexframe_test(components fe_body LONG FeBody.ABeamReadFromFilesMovesAsTheDynBeam)
 flexframe_test(components geometric_stiffness)
-flexframe_test(components stiff_beam)
+flexframe_test(components stiff_beam LONG StiffBeam.TipMassOscillatesAtTheCantileverFrequency)
 flexframe_test(components fixed_rotation)
 flexframe_test(components node_outputs)
-flexframe_test(models reduction)
+flexframe_test(models reduction LONG Reduction.ReducedAndFullHistoriesAgreeWithDampingOn)
 flexframe_test(models pendulum)
 flexframe_test(models default_tolerance)
 flexframe_test(models free_fall)
 flexframe_test(models sliding_mass)
 flexframe_test(models articulated)
-flexframe_test(models thesis)
-flexframe_test(models free_beam)
+flexframe_test(models thesis LONG FlippedBeam.TranslationDrivenAtFrameBMovesLikeTheForwardOne
+               BeamChain.AHundredBeamsAssembleAndRun MaterialDamping.TheThesisRayleighDampingDependsOnWhichEndIsFrameA)
+flexframe_test(models free_beam LONG FreeBeam.ConservesEnergyMomentumAndAngularMomentum)
 flexframe_test(models memory_scaling)
 # counts live heap bytes: operator new is replaced in the test, the C allocator wrapped here
 target_link_options(memory_scaling_test PRIVATE
   -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free)
-flexframe_test(models thesis_report)
-flexframe_test(models solver_robustness)
-flexframe_test(models output_projection)
+flexframe_test(models thesis_report LONG "*")  # the seven thesis runs, each test
+flexframe_test(models solver_robustness
+               LONG SolverRobustness.FourBeamChainUnderATorqueRampRunsAtEveryTolerance)
+flexframe_test(models output_projection
+               LONG OutputProjection.NeedsFewNewtonMatricesAndAboutTwoResidualsPerOutput)
 flexframe_test(models bare_ode)
-flexframe_test(models segmented_beam)
-flexframe_test(models spin_up)
-flexframe_test(models energy)
-flexframe_test(models fixed_step)
-flexframe_test(models loops)
+flexframe_test(models segmented_beam LONG SegmentedBeam.EqualsAChainOfSeparateBeams)
+flexframe_test(models spin_up LONG KaneSpinUp.ChainOfTwentyBeamsWithoutStiffeningAgreesWithTheStiffenedBeam)
+flexframe_test(models energy LONG EnergyBalance.UndampedChainWithATipBodySwingingUnderGravityConservesEnergy)
+flexframe_test(models fixed_step LONG Rk4.StabilityLimitOnTheUndampedBeamIsTwoRootTwoOverOmegaMax)
+flexframe_test(models loops LONG Loops.ReversedClampedClampedBeamMovesAsTheForwardOne
+               Loops.FlexibleSliderCrankKeepsItsConstraints)
 flexframe_test(models scene)
 target_compile_definitions(scene_test PRIVATE FLEXFRAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-flexframe_test(models modal_reference)
+flexframe_test(models modal_reference LONG ModalReference.MatchesTightIdaOnTheStepLoadedCantilever)
 
 # the README's example, built in the tree (the package test below builds it against the install)
 add_executable(example_pendulum ${PROJECT_SOURCE_DIR}/examples/pendulum.cpp)
@@ -77,28 +104,32 @@ add_test(NAME ExampleProjectBuildsAgainstTheInstalledPackage
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package/example_project.sh ${CMAKE_COMMAND}
           ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/examples
           ${CMAKE_CURRENT_BINARY_DIR}/package-test ${CMAKE_INSTALL_LIBDIR} "${example_flags}")
-set_tests_properties(ExampleProjectBuildsAgainstTheInstalledPackage PROPERTIES LABELS package
-  TIMEOUT 600 PASS_REGULAR_EXPRESSION "example project: all checks passed")
+# labelled long too: it builds and runs examples/ again, no code of its own under the sanitizers
+set_tests_properties(ExampleProjectBuildsAgainstTheInstalledPackage PROPERTIES
+  LABELS "package;long" TIMEOUT 600 PASS_REGULAR_EXPRESSION "example project: all checks passed")
 
 if(NOT FLEXFRAME_BUILD_CLI)
   message(STATUS "flexframe: FLEXFRAME_BUILD_CLI is OFF, so the command-line tests are not built")
   return()
 endif()
-foreach(name cli bad_input random_inputs validity_cli method_cli bench_cli fe_cli scene_cli
-             plot_cli sweep_cli view_cli)
-  flexframe_test(app ${name})
+# the long ones of the command's tests (flexframe_test's LONG): the thesis's seven runs, runs that
+# must last seconds to show a progress line, the benchmarks' studies, CalculiX, long comparisons
+set(cli_long Cli.ThesisPrintsTheTablesAndDrawsTheFigures CliProgress.*)
+set(bench_cli_long BenchWp.* BenchScaling.*)
+set(fe_cli_long FeCli.CalculixCantileverAgreesWithBeamTheory)
+set(method_cli_long MethodCli.GenalphaFollowsIdaOnTheThesisBeam)
+set(validity_cli_long ValidityWarning.SixteenSegmentsDoNotWarn)
+foreach(name cli bad_input hostile_input random_inputs validity_cli method_cli bench_cli fe_cli
+             scene_cli plot_cli sweep_cli view_cli)
+  flexframe_test(app ${name} LONG ${${name}_long})
   target_compile_definitions(${name}_test PRIVATE FLEXFRAME_EXE="$<TARGET_FILE:flexframe>")
   add_dependencies(${name}_test flexframe)
 endforeach()
-# axis_ticks and line_plot_script on their own, besides the command
-target_sources(plot_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/app/plot.cpp)
-# the grid (parse_sweep_set, sweep_grid) on its own, besides the command
-target_sources(sweep_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/app/sweep.cpp
-                                      ${PROJECT_SOURCE_DIR}/app/cli_common.cpp)
-target_link_libraries(sweep_cli_test PRIVATE Threads::Threads)
-# beam_samples on its own, besides the command
-target_sources(view_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/app/view.cpp
-                                     ${PROJECT_SOURCE_DIR}/app/cli_common.cpp)
+# the subcommands' functions on their own (axis_ticks, parse_sweep_set, beam_samples), besides
+# the command
+foreach(name plot_cli sweep_cli view_cli)
+  target_link_libraries(${name}_test PRIVATE flexframe_app)
+endforeach()
 if(FLEXFRAME_HAVE_VIEWER)  # the command writes pages: its tests of them run
   target_compile_definitions(view_cli_test PRIVATE FLEXFRAME_HAVE_VIEWER_PAGE_TESTS)
 endif()
@@ -132,7 +163,8 @@ if(FLEXFRAME_HAVE_VIEWER AND FLEXFRAME_NODE AND FLEXFRAME_CHROMIUM)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/view_test.sh $<TARGET_FILE:flexframe>
             ${FLEXFRAME_NODE} ${FLEXFRAME_DEBIAN_PYTHON3} ${PROJECT_SOURCE_DIR}
             ${PROJECT_BINARY_DIR}/viewer_page.html ${CMAKE_CURRENT_BINARY_DIR}/viewer-test)
-  set_tests_properties(ViewerPageAnimatesInHeadlessChromium PROPERTIES LABELS app TIMEOUT 300
+  # long: the page's script runs in Chromium; the page's writing is view_cli_test's
+  set_tests_properties(ViewerPageAnimatesInHeadlessChromium PROPERTIES LABELS "app;long" TIMEOUT 300
     PASS_REGULAR_EXPRESSION "view test: all checks passed"
     ENVIRONMENT "FLEXFRAME_CHROMIUM=${FLEXFRAME_CHROMIUM}")
 else()

@@ -31,7 +31,9 @@ void check(const BeamSpec& b) {
                          {"I_z", b.section.I_z},
                          {"K_v", b.section.K_v}})
     if (!(v > 0.0) || !std::isfinite(v)) fail(name, v);
-  if (b.nelm < 1 || b.nelm > 10000) fail("nelm", b.nelm);
+  if (b.nelm < 1 || b.nelm > 10000)
+    throw ParameterError("beam.nelm: must be a whole number from 1 to 10000 (" +
+                         std::to_string(b.nelm) + ")");
 }
 
 /// Collects the entries of one N × N matrix, element by element, for setFromTriplets.

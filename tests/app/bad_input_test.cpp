@@ -202,7 +202,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "run Pendulum --out /nonexistent-folder/p.csv",
                 kWrite,
                 {"/nonexistent-folder/p", "No such file or directory"}},
-        CliCase{"OutIsAFolder", "run Pendulum --out " + kTmp, kWrite, {"Is a directory"}},
+        CliCase{"OutIsAFolder", "run Pendulum --out " + kTmp, kWrite, {"is a folder"}},
         CliCase{"ThesisFolderUnwritable",
                 "thesis --out /dev/full/thesis",
                 kWrite,
@@ -281,47 +281,20 @@ TEST(Results, ASuccessfulRunReplacesTheTargetAndLeavesNoIncompleteFile) {
   EXPECT_FALSE(std::ifstream(incomplete_path(csv)).good());
 }
 
-/// Starts `flexframe args` in the background; returns its pid.
-pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv{const_cast<char*>(FLEXFRAME_EXE)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr))
-      _exit(99);
-    execv(FLEXFRAME_EXE, argv.data());
-    _exit(98);
-  }
-  return pid;
-}
-
-/// Waits up to `seconds` for the process; its exit status, or -1 if it is still running.
-int wait_for(pid_t pid, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid)
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return -1;
-}
-
 std::size_t lines_in(const std::string& path) {
   const std::string s = test::slurp(path);
   return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
 }
 
-TEST(Results, AnInterruptedRunFlushesItsRowsAndExitsWith128PlusTheSignal) {
-  for (const int sig : {SIGTERM, SIGINT}) {
+TEST(Results, AnInterruptedOrHungUpRunFlushesItsRowsAndExitsWith128PlusTheSignal) {
+  for (const int sig : {SIGTERM, SIGINT, SIGHUP}) {
     const std::string csv = test::scratch(std::to_string(sig) + ".csv");
     const std::string part = incomplete_path(csv);
     std::remove(part.c_str());
     // undamped, so BDF follows the 17 kHz modes: about a minute for 1 s, slow enough to interrupt
     const pid_t pid =
-        spawn({"run", "ForceXZTorqueXZ", "--set", "zeta=0", "--t-end", "1", "--out", csv},
-              test::scratch(std::to_string(sig) + ".log"));
+        test::spawn({"run", "ForceXZTorqueXZ", "--set", "zeta=0", "--t-end", "1", "--out", csv},
+                    test::scratch(std::to_string(sig) + ".log"));
     ASSERT_GT(pid, 0);
     // rows reach the disk at least once a second while the run goes on: within 10 s, where a
     // buffer of 256 rows took about 20 s to fill
@@ -331,8 +304,8 @@ TEST(Results, AnInterruptedRunFlushesItsRowsAndExitsWith128PlusTheSignal) {
     const std::size_t before = lines_in(part);
     EXPECT_GE(before, 3u) << "no rows on disk while the run goes on";
     kill(pid, sig);
-    const int status = wait_for(pid, 60);
-    if (status < 0) kill(pid, SIGKILL), wait_for(pid, 10);
+    const int status = test::wait_for(pid, 60);
+    if (status < 0) kill(pid, SIGKILL), test::wait_for(pid, 10);
     EXPECT_EQ(status, 128 + sig);
     const std::string rows = test::slurp(part);
     EXPECT_GE(lines_in(part), before);
@@ -405,6 +378,18 @@ TEST(Api, ComponentParametersAreCheckedAndNamed) {
               HasSubstr("rev.n[3]"));
   EXPECT_THAT(error_of([] { pendulum_with([](R& r, B&) { r.axis.start = NAN; }); }),
               AllOf(HasSubstr("rev.phi"), HasSubstr("start value"), HasSubstr("nan")));
+  // an absurd start (1e308 rad ended in solver jargon) and a start a prescribed motion ignored
+  EXPECT_THAT(error_of([] { pendulum_with([](R& r, B&) { r.axis.start = 1e308; }); }),
+              AllOf(HasSubstr("rev.phi"), HasSubstr("within ±1e6 [rad]"), HasSubstr("1e+308")));
+  EXPECT_THAT(error_of([] { pendulum_with([](R& r, B&) { r.axis.rate_start = -1e7; }); }),
+              AllOf(HasSubstr("rev.w"), HasSubstr("[rad/s]")));
+  EXPECT_THAT(error_of([] {
+                pendulum_with([](R& r, B&) {
+                  r.axis.start = 0.5;
+                  r.axis.motion = TimeFunction::ramp(1.0, 1.0);
+                });
+              }),
+              AllOf(HasSubstr("rev.phi"), HasSubstr("together with a prescribed motion")));
   EXPECT_THAT(error_of([] { pendulum_with([](R& r, B&) { r.axis.d = -1; }); }),
               AllOf(HasSubstr("rev.d"), HasSubstr("-1")));
   EXPECT_THAT(error_of([] { pendulum_with([](R& r, B&) { r.axis.c = INFINITY; }); }),

@@ -88,5 +88,20 @@ TEST(ReentrantDae, TwoThreadsMatchSerialBitForBitOnTheBareOde) {
   EXPECT_EQ(mismatches[1], 0);
 }
 
+// A Dae shares its Model's components: destroyed, the Model takes nothing the Dae evaluates with
+// it. Under the sanitizers a use after free shows here; in any build the results must be the
+// ones evaluated while the Model lived.
+TEST(DaeLifetime, ADaeOutlivesItsModelAndEvaluatesAsBefore) {
+  test::Assembled a = test::assemble_named("ForceXZTorqueXZ", {{"nelm", 4.0}});
+  const Dae dae = std::move(a.dae);
+  const std::vector<Case> before = serial_cases(dae, 3);
+  a.model.reset();  // the Model is gone
+  const std::vector<Case> after = serial_cases(dae, 3);
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    EXPECT_TRUE(same_bits(before[k].r, after[k].r)) << "case " << k;
+    EXPECT_TRUE(same_bits(before[k].values, after[k].values)) << "case " << k;
+  }
+}
+
 }  // namespace
 }  // namespace flexframe

@@ -44,7 +44,8 @@ struct AssembleOptions {
   bool reduce = true;
 };
 
-/// Assembles the model into a DAE. The model must outlive the returned Dae.
+/// Assembles the model into a DAE. The Dae shares the ownership of the model's components
+/// (Model::share_components), so it stays valid after the Model is gone.
 /// @throws ModelError for unconnected frames, trees without a source or free body, loops that
 ///   cannot close, and structurally singular or higher-index systems (naming components and
 ///   variables).

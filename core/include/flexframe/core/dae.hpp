@@ -247,6 +247,8 @@ class Dae {
   void eliminate(double* values, Workspace& ws) const;
 
   int n_ = 0;
+  /// The Model's components, owned with it (Model::share_components): the slots point into them.
+  std::shared_ptr<const void> model_components_;
   /// Components the assembler added (the LoopCut of every closed loop); the rest are the Model's.
   std::vector<std::unique_ptr<Component>> owned_;
   std::vector<Substitution> subst_;      ///< per full variable

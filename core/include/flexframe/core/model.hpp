@@ -13,8 +13,9 @@
 namespace flexframe {
 
 /// Components plus connect() statements. Build it, then hand it to assemble()
-/// (flexframe/core/assembler.hpp). The Model owns its components; a Dae assembled from it refers to
-/// them and must not outlive it.
+/// (flexframe/core/assembler.hpp). The Model owns its components, and every Dae assembled from it
+/// shares that ownership: a Dae stays valid after its Model is gone. A Model cannot be copied
+/// (its frames' connections name its own components); it can be moved.
 class Model {
  public:
   /// Adds a component of type C constructed as C(name, args...).
@@ -25,7 +26,7 @@ class Model {
     auto c = std::make_unique<C>(name, std::forward<Args>(args)...);
     C& ref = *c;
     by_name_.emplace(name, c.get());
-    components_.push_back(std::move(c));
+    components_->push_back(std::move(c));
     return ref;
   }
 
@@ -33,7 +34,15 @@ class Model {
   /// @throws ModelError if a frame belongs to no component of this model, or a == b.
   void connect(const Frame& a, const Frame& b);
 
-  const std::vector<std::unique_ptr<Component>>& components() const { return components_; }
+  Model() = default;
+  Model(const Model&) = delete;
+  Model& operator=(const Model&) = delete;
+  Model(Model&&) = default;
+  Model& operator=(Model&&) = default;
+
+  const std::vector<std::unique_ptr<Component>>& components() const { return *components_; }
+  /// Shared ownership of the components, which a Dae keeps so that it outlives the Model.
+  std::shared_ptr<const void> share_components() const { return components_; }
   const std::vector<std::pair<const Frame*, const Frame*>>& connections() const {
     return connections_;
   }
@@ -42,7 +51,8 @@ class Model {
 
  private:
   void check_new_name(const std::string& name) const;
-  std::vector<std::unique_ptr<Component>> components_;
+  using Components = std::vector<std::unique_ptr<Component>>;
+  std::shared_ptr<Components> components_ = std::make_shared<Components>();
   std::map<std::string, Component*> by_name_;
   std::vector<std::pair<const Frame*, const Frame*>> connections_;
 };

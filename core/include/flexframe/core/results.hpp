@@ -5,15 +5,19 @@
 //   simulate(dae, options, out->output());
 //   out->commit();  // swing.incomplete.mat becomes swing.mat
 //
-// Nothing a run writes can destroy an earlier complete result. While the run goes on, rows go to
-// a file beside the target whose name marks it incomplete: `results.csv` is written as
-// `results.incomplete.csv`. commit() renames it into place when the run has ended. A writer
-// destroyed without commit() (the run failed or was interrupted) keeps the incomplete file when
-// it holds at least one row and removes it otherwise, so a run that fails during set-up leaves
-// the target and every other file as they were. Complete rows reach the disk at least once a
-// second of wall time, and the incomplete file is a valid file of its format at every such
-// moment. A target that exists and is not a regular file (a pipe), a symbolic link (/dev/stdout)
-// or anything under /dev or /proc is written directly.
+// Nothing a run writes can destroy an earlier complete result. The path is resolved as every
+// writer resolves it (output_file.hpp: links followed, devices and pipes written in place, never
+// appended to). A regular target is written in three steps:
+//   - set-up: the header goes to a hidden file of this run's own beside the target, and the
+//     incomplete name `results.incomplete.csv` is locked (flock): a second run to the same target
+//     is refused while this one lives, instead of mixing its rows into this one's;
+//   - the first row: this run's file is renamed to `results.incomplete.csv`, replacing the rows an
+//     earlier failed run left there; complete rows reach the disk at least once a second of wall
+//     time, and the incomplete file is a valid file of its format at every such moment;
+//   - commit(): the incomplete file is renamed onto the target.
+// A writer destroyed without commit() (the run failed or was interrupted) keeps the incomplete
+// file when it has at least one row; a run that fails before its first row leaves every file as
+// it was, an earlier run's incomplete file included.
 #pragma once
 
 #include <chrono>
@@ -22,6 +26,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace flexframe {
@@ -80,15 +85,18 @@ class ResultWriter {
 
   int rows() const { return rows_; }
   const std::string& path() const { return path_; }
-  /// Where the rows are while the run goes on (path() itself for a non-regular target).
+  /// Where the rows are while the run goes on (path() itself for a device, a pipe or a stream).
   const std::string& writing_path() const { return writing_; }
 
  protected:
   /// The format's row(): y already extended.
   virtual void write_row(double t, const double* y) = 0;
-  /// Opens the incomplete file beside `path` for binary writing; `regular_only` refuses a target
-  /// that would be written in place (a pipe, a device, a link). @throws WriteError.
-  ResultWriter(const std::string& path, std::vector<int> columns, bool regular_only = false);
+  /// Resolves `path` (resolve_output), locks its incomplete name and opens this run's file;
+  /// `regular_only` refuses a target that would be written in place (a pipe, a device, a
+  /// stream). `row_size`, when not 0, is the length of the y passed to row(): every column must
+  /// index into it. @throws WriteError; ParameterError for a column outside y.
+  ResultWriter(const std::string& path, std::vector<int> columns, bool regular_only = false,
+               std::size_t row_size = 0);
   /// Writes n bytes at the current position. @throws WriteError.
   void write(const void* data, std::size_t n);
   /// Called after each row: flushes once a second of wall time.
@@ -106,7 +114,20 @@ class ResultWriter {
   std::function<const double*(const double*)> extend_;
 
  private:
-  std::string path_, writing_;
+  /// Locks the incomplete name (lock_fd_), made empty when absent. @throws WriteError when
+  /// another run holds it.
+  void claim_incomplete();
+  /// Unlocks it, removing the empty file claim_incomplete() made.
+  void release_incomplete();
+  /// At the first row: this run's file becomes the incomplete file.
+  void publish_rows();
+
+  std::string path_;       // as given
+  std::string target_;     // links followed; empty when written in place
+  std::string writing_;    // the incomplete name (path_ when written in place)
+  std::string temporary_;  // this run's file until the first row
+  int lock_fd_ = -1;       // the incomplete file held locked until the first row
+  bool created_incomplete_ = false;
   int rows_ = 0;
   bool committed_ = false;
   bool borrowed_ = false;  // file_ is stdout or stderr
@@ -118,11 +139,12 @@ class ResultWriter {
 /// 0.47700000000000004), then each value in the shortest exact decimal form.
 class CsvWriter : public ResultWriter {
  public:
-  /// Opens the incomplete file beside `path` and writes the header. `columns` index into the y
-  /// passed to row().
-  /// @throws WriteError naming the path and the system's reason if it cannot be created.
+  /// Opens the file (the life cycle above) and writes the header. `columns` index into the y
+  /// passed to row(); `row_size`, when not 0, is that y's length, checked against them.
+  /// @throws WriteError naming the path and the system's reason if it cannot be created;
+  /// ParameterError for names and columns that do not match.
   CsvWriter(const std::string& path, const std::vector<std::string>& names,
-            std::vector<int> columns);
+            std::vector<int> columns, std::size_t row_size = 0);
 
  private:
   void write_row(double t, const double* y) override;
@@ -149,7 +171,8 @@ class MatWriter : public ResultWriter {
  public:
   /// As CsvWriter's; `descriptions` is empty or one per name. @throws WriteError.
   MatWriter(const std::string& path, const std::vector<std::string>& names,
-            std::vector<int> columns, const std::vector<std::string>& descriptions = {});
+            std::vector<int> columns, const std::vector<std::string>& descriptions = {},
+            std::size_t row_size = 0);
   ~MatWriter() override;
 
  private:
@@ -164,9 +187,10 @@ class MatWriter : public ResultWriter {
 };
 
 /// The writer for `path`'s format: `.mat` (any case) gives MatWriter, anything else CsvWriter.
+/// `row_size` as CsvWriter's.
 std::unique_ptr<ResultWriter> open_results(const std::string& path,
                                            const std::vector<std::string>& names,
-                                           std::vector<int> columns);
+                                           std::vector<int> columns, std::size_t row_size = 0);
 
 /// The writer for a selection of `dae`'s outputs (select_outputs): computes the derived outputs
 /// of each row when the selection has some. The Dae must outlive the writer.
@@ -185,13 +209,22 @@ struct ResultTable {
   std::string path;
   std::vector<std::string> names;            ///< names[0] is "time"
   std::vector<std::vector<double>> columns;  ///< one per name, each rows() long
+  /// What the reader left out and why (a last row cut short by a killed run), one line each,
+  /// for the caller to show.
+  std::vector<std::string> warnings;
   std::size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
-  /// Index of a variable by name, or -1.
+  /// Index of a variable by name, or -1: a hash look-up after index_names() (read_results calls
+  /// it; call it again after changing names), else a scan.
   int find(const std::string& name) const;
+  /// Builds find()'s index of names.
+  void index_names();
   /// The names (without time) matching one of `patterns` ('*' and '?' globs), in the file's
   /// order; every pattern must match. @throws ParameterError naming the pattern, the file and
   /// names it does have.
   std::vector<int> select(const std::vector<std::string>& patterns) const;
+
+ private:
+  std::unordered_map<std::string, int> index_;
 };
 
 /// Reads a result file of either format (by extension: `.mat` MAT v4, otherwise CSV), as
