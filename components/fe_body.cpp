@@ -1,24 +1,59 @@
 #include "flexframe/components/fe_body.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
+#include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
-#include <iostream>
-#include <mutex>
+#include <limits>
 #include <set>
 #include <sstream>
-#include <unsupported/Eigen/SparseExtra>
+#include <tuple>
 
 #include "flexframe/core/errors.hpp"
+#include "flexframe/core/output_file.hpp"
 #include "flexframe/core/text.hpp"
 
 namespace flexframe {
 
 namespace {
+
+// What the files of an FE folder may hold (docs/fe-import.md, "What the files may hold").
+
+/// The longest line [bytes]: a node set of 100,000 ids fits on one line (CalculiX writes at most
+/// 132 characters); a longer one is a file of another kind, and reading it whole would be
+/// unbounded.
+constexpr std::size_t kMaxLine = std::size_t{1} << 20;
+/// Node ids are positive, as CalculiX, Abaqus and Nastran number them, and fit an int.
+constexpr long long kMaxId = std::numeric_limits<int>::max();
+/// |coordinate| [m]: 1000 km, beyond any part meshed in metres; a larger value is a unit or
+/// format mistake.
+constexpr double kMaxCoordinate = 1e6;
+/// Each matrix's largest |entry|, its scale. SI values of real parts lie far inside (a micro-
+/// machined beam's rotary inertia is about 1e-25 kg·m², stiff steel parts about 1e15 N/m). The
+/// frequencies are formed from products and quotients of up to five entries (subspace iteration:
+/// y = K⁻¹·M·x, then yᵀ·M·y ~ s_M³/s_K²): 1e±250 for scales in this range, about 1e±280 with the
+/// conditioning the clamped-stiffness check allows, inside a double's 1e±308 — no overflow (inf,
+/// "nan Hz") and no underflow (zero).
+constexpr double kMinScale = 1e-50, kMaxScale = 1e50;
+const char* const kScaleRule =
+    "the largest |entry| of each matrix must lie between 1e-50 and 1e50 (give SI units: kg, N/m, "
+    "m): the eigen-analysis multiplies up to five entries, which must not overflow or underflow";
+/// Entries of one file: both triangles of a symmetric file (up to twice its entries) must fit
+/// Eigen's 32-bit sparse index.
+constexpr long long kMaxEntries = std::numeric_limits<int>::max() / 2;
+/// The shortest entry line, "1 1 0" and its line end [bytes]: room is made for at most the
+/// entries that the rest of a file can hold, whatever its size line announces.
+constexpr long long kMinEntryBytes = 6;
 
 std::string trim(const std::string& s) {
   const auto a = s.find_first_not_of(" \t\r");
@@ -27,17 +62,119 @@ std::string trim(const std::string& s) {
   return s.substr(a, b - a + 1);
 }
 
-/// The lines of a text file with their numbers, without blank and comment lines.
-std::vector<std::pair<int, std::string>> data_lines(const std::string& path,
-                                                    const std::string& owner) {
-  std::ifstream in(path);
-  if (!in) throw ParameterError(owner + ": cannot read " + path);
-  std::vector<std::pair<int, std::string>> out;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    const std::string t = trim(line);
+/// `text` (a leading '+' allowed) as a whole number >= 0; false if it is none or beyond long long.
+bool parse_whole(const std::string& text, long long& v) {
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  if (first != last && *first == '+') ++first;
+  if (first == last || *first == '-') return false;
+  const auto [end, ec] = std::from_chars(first, last, v);
+  return ec == std::errc() && end == last;
+}
+
+/// A node id from `text` (1 .. kMaxId), else an error stating that rule.
+int node_id(const std::string& text, const std::string& at) {
+  long long v = 0;
+  if (!parse_whole(text, v) || v < 1 || v > kMaxId)
+    throw ParameterError(at + ": a node id must be a whole number from 1 to " +
+                         std::to_string(kMaxId) + ", got '" + printable(text) + "'");
+  return static_cast<int>(v);
+}
+
+/// A text file of an FE folder, read line by line. Only a regular file is read (a symlink is
+/// followed to it): a directory would read as empty, a FIFO or a device could block or never end.
+/// It is opened without blocking, so a FIFO is refused at once, not waited on.
+class TextFile {
+ public:
+  TextFile(const std::string& path, const std::string& owner)
+      : where_(owner + ": " + printable(path)), buffer_(std::size_t{1} << 16) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (fd_ < 0)
+      throw ParameterError(where_ + ": cannot read the file (" + std::strerror(errno) + ")");
+    struct stat s {};
+    std::string wrong;
+    if (::fstat(fd_, &s) != 0)
+      wrong = std::string(": cannot read the file (") + std::strerror(errno) + ")";
+    else if (S_ISDIR(s.st_mode))
+      wrong = ": is a directory; expected a file";
+    else if (!S_ISREG(s.st_mode))
+      wrong = ": is not a regular file (a FIFO, a device or a socket); expected a file";
+    if (!wrong.empty()) {
+      ::close(fd_);
+      throw ParameterError(where_ + wrong);
+    }
+    size_ = static_cast<long long>(s.st_size);
+  }
+  ~TextFile() { ::close(fd_); }
+  TextFile(const TextFile&) = delete;
+  TextFile& operator=(const TextFile&) = delete;
+
+  /// The next line, without its line end ("\n" or "\r\n"); false at the end of the file.
+  /// @throws ParameterError for a line longer than kMaxLine or a failed read.
+  bool next(std::string& line) {
+    line.clear();
+    bool any = false;
+    for (;;) {
+      if (begin_ == end_) {
+        const ssize_t got = ::read(fd_, buffer_.data(), buffer_.size());
+        if (got < 0 && errno == EINTR) continue;
+        if (got < 0) throw ParameterError(where_ + ": cannot read (" + std::strerror(errno) + ")");
+        if (got == 0) {
+          if (!any) return false;
+          break;  // the last line has no line end
+        }
+        begin_ = 0;
+        end_ = static_cast<std::size_t>(got);
+      }
+      any = true;
+      const char* start = buffer_.data() + begin_;
+      const auto* nl = static_cast<const char*>(std::memchr(start, '\n', end_ - begin_));
+      const std::size_t take = nl ? static_cast<std::size_t>(nl - start) : end_ - begin_;
+      if (line.size() + take > kMaxLine)
+        throw ParameterError(where_ + " line " + std::to_string(number_ + 1) + ": longer than " +
+                             std::to_string(kMaxLine) +
+                             " bytes, the longest line a file of an FE folder may hold");
+      line.append(start, take);
+      begin_ += take;
+      consumed_ += static_cast<long long>(take);
+      if (nl) {
+        ++begin_;
+        ++consumed_;
+        break;
+      }
+    }
+    ++number_;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    return true;
+  }
+  /// "owner: path", for messages.
+  const std::string& where() const { return where_; }
+  /// "owner: path line N" of the line last read.
+  std::string at() const { return where_ + " line " + std::to_string(number_); }
+  long long number() const { return number_; }
+  /// The bytes not read yet, by the size the file had when it was opened.
+  long long bytes_left() const { return std::max(0LL, size_ - consumed_); }
+
+ private:
+  int fd_ = -1;
+  std::string where_;
+  std::vector<char> buffer_;
+  std::size_t begin_ = 0, end_ = 0;
+  long long number_ = 0, consumed_ = 0, size_ = 0;
+};
+
+struct DataLine {
+  long long number;
+  std::string text;  ///< trimmed
+};
+
+/// The lines of a text file with their numbers, without blank and comment (`*`, `#`) lines.
+std::vector<DataLine> data_lines(TextFile& file) {
+  std::vector<DataLine> out;
+  for (std::string line; file.next(line);) {
+    std::string t = trim(line);
     if (t.empty() || t[0] == '#' || t[0] == '*') continue;
-    out.emplace_back(number, t);
+    out.push_back({file.number(), std::move(t)});
   }
   return out;
 }
@@ -52,138 +189,217 @@ std::vector<std::string> fields(const std::string& line) {
   return out;
 }
 
-int whole_number(const std::string& text, const std::string& where) {
-  std::size_t used = 0;
-  long v = 0;
-  try {
-    v = std::stol(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || v < 0 || v > 2000000000)
-    throw ParameterError(where + ": '" + text + "' is not a whole number");
-  return static_cast<int>(v);
+/// Each matrix's scale (kMinScale .. kMaxScale; all zero passes, the mass or the clamped
+/// stiffness is refused later).
+bool scale_ok(double largest) {
+  return largest == 0.0 || (largest >= kMinScale && largest <= kMaxScale);
 }
 
-double coordinate(const std::string& text, const std::string& where) {
-  double v = 0.0;
-  std::string why;
-  if (!parse_number(text, v, why)) throw ParameterError(where + ": '" + text + "' " + why);
-  return v;
-}
+/// One entry of a Matrix Market file and the line it came from.
+struct MarketEntry {
+  int row, col;  ///< from 0
+  double value;
+  long long line;
+};
 
-/// A symmetric matrix from a Matrix Market file, through Eigen's MarketIO.
-SparseMatrixd read_matrix(const std::string& path, const std::string& owner) {
-  const std::string where = owner + ": " + path;
-  std::ifstream in(path);
-  if (!in) throw ParameterError(where + ": cannot read the file");
+/// The n × n symmetric matrix of a Matrix Market file, n the dof map's count. Parsed here line by
+/// line, each line checked; the size line is compared with n and with what the rest of the file
+/// can hold before anything of its size is allocated.
+SparseMatrixd read_matrix(const std::string& path, int n, const std::string& owner) {
+  TextFile file(path, owner);
+  const std::string& where = file.where();
   std::string banner;
-  std::getline(in, banner);
+  if (!file.next(banner))
+    throw ParameterError(where + ": is empty; expected a Matrix Market file (docs/fe-import.md)");
   std::istringstream words(banner);
   std::string w[5];
   words >> w[0] >> w[1] >> w[2] >> w[3] >> w[4];
   if (w[0] != "%%MatrixMarket" || w[1] != "matrix" || w[2] != "coordinate" ||
       (w[3] != "real" && w[3] != "integer") || (w[4] != "symmetric" && w[4] != "general"))
     throw ParameterError(where + ": line 1 must be '%%MatrixMarket matrix coordinate real " +
-                         "symmetric' (or general), got '" + banner + "'");
-  // A pass that checks every line before MarketIO reads the file: it reads entries with sscanf
-  // and would take "1 1" (no value), "1 1 1.5D+03" (1.5) or extra fields without a word, and
-  // a blank line inside the data as an entry at (−1, −1)
-  std::string line;
-  long rows = -1, cols = -1, entries = -1, counted = 0;
-  for (int number = 2; std::getline(in, line); ++number) {
+                         "symmetric' (or general), got '" + printable(banner) + "'");
+  const bool symmetric = w[4] == "symmetric";
+  long long announced = -1;
+  std::vector<MarketEntry> entries;
+  double scale = 0.0;
+  long long scale_line = 0;
+  for (std::string line; file.next(line);) {
     const std::string t = trim(line);
-    const std::string at = where + " line " + std::to_string(number);
-    if (rows < 0 && (t.empty() || t[0] == '%')) continue;
+    const std::string at = file.at();
+    if (announced < 0 && (t.empty() || t[0] == '%')) continue;
+    const long long count = static_cast<long long>(entries.size());
+    if (t.empty() && count == announced) continue;  // blank lines after the last entry
     if (t.empty()) throw ParameterError(at + ": a blank line among the entries");
     if (t[0] == '%') throw ParameterError(at + ": a comment among the entries");
-    std::istringstream fields_in(t);
-    std::vector<std::string> f;
-    for (std::string x; fields_in >> x;) f.push_back(x);
-    if (rows < 0) {
-      if (f.size() != 3)
-        throw ParameterError(at + ": the size line must be 'rows columns entries', got '" + t +
-                             "'");
-      rows = whole_number(f[0], at);
-      cols = whole_number(f[1], at);
-      entries = whole_number(f[2], at);
-      if (rows <= 0 || cols <= 0)
-        throw ParameterError(at + ": the size line must be 'rows columns entries', got '" + t +
-                             "'");
+    // each line whole: "1 1" (no value), "1 1 1.5D+03" or extra fields are refused
+    const std::vector<std::string> f = fields(t);
+    if (announced < 0) {
+      long long rows = 0, cols = 0;
+      if (f.size() != 3 || !parse_whole(f[0], rows) || !parse_whole(f[1], cols) ||
+          !parse_whole(f[2], announced))
+        throw ParameterError(at + ": the size line must be 'rows columns entries', got '" +
+                             printable(t) + "'");
+      if (rows != n || cols != n)
+        throw ParameterError(at + ": the size line gives " + printable(f[0]) + " × " +
+                             printable(f[1]) + ", but dofs.txt lists " + std::to_string(n) +
+                             " dofs: the matrix must be " + std::to_string(n) + " × " +
+                             std::to_string(n) + " (a row and a column per dof)");
+      const long long nn = static_cast<long long>(n);
+      const long long room = (file.bytes_left() + 1) / kMinEntryBytes;
+      const std::string announces =
+          at + ": the size line announces " + printable(f[2]) + " entries, ";
+      if (symmetric && announced > nn * (nn + 1) / 2)
+        throw ParameterError(announces + "more than the " + std::to_string(nn * (nn + 1) / 2) +
+                             " of the lower triangle of a " + std::to_string(n) + " × " +
+                             std::to_string(n) + " matrix");
+      if (announced > nn * nn)
+        throw ParameterError(announces + "more than the " + std::to_string(nn * nn) + " of a " +
+                             std::to_string(n) + " × " + std::to_string(n) + " matrix");
+      if (announced > kMaxEntries)
+        throw ParameterError(announces + "more than " + std::to_string(kMaxEntries) +
+                             ", the most a file may hold (both triangles must fit Eigen's 32-bit "
+                             "index)");
+      // room for what the rest of the file can hold: a count beyond it is refused at the end,
+      // with the count of the entries there are
+      entries.reserve(static_cast<std::size_t>(std::min(announced, room)));
       continue;
     }
-    if (f.size() != 3) throw ParameterError(at + ": expected 'row column value', got '" + t + "'");
-    const long i = whole_number(f[0], at), j = whole_number(f[1], at);
-    if (i < 1 || i > rows || j < 1 || j > cols)
-      throw ParameterError(at + ": entry (" + f[0] + ", " + f[1] + ") lies outside the " +
-                           std::to_string(rows) + " × " + std::to_string(cols) + " matrix");
+    if (f.size() != 3)
+      throw ParameterError(at + ": expected 'row column value', got '" + printable(t) + "'");
+    if (count == announced)
+      throw ParameterError(at + ": more entries than the " + std::to_string(announced) +
+                           " the size line announces");
+    long long i = 0, j = 0;
+    if (!parse_whole(f[0], i) || !parse_whole(f[1], j) || i < 1 || i > n || j < 1 || j > n)
+      throw ParameterError(at + ": entry (" + printable(f[0]) + ", " + printable(f[1]) +
+                           ") lies outside the " + std::to_string(n) + " × " + std::to_string(n) +
+                           " matrix (rows and columns are whole numbers from 1)");
+    if (symmetric && i < j)
+      throw ParameterError(at + ": entry (" + std::to_string(i) + ", " + std::to_string(j) +
+                           ") lies above the diagonal; a symmetric file holds the lower "
+                           "triangle (row >= column)");
     double v = 0.0;
     std::string why;
-    if (!parse_number(f[2], v, why)) throw ParameterError(at + ": value '" + f[2] + "' " + why);
-    ++counted;
-  }
-  if (rows < 0) throw ParameterError(where + ": no size line");
-  if (rows != cols)
-    throw ParameterError(where + ": must be square, is " + std::to_string(rows) + " × " +
-                         std::to_string(cols));
-  if (counted != entries)
-    throw ParameterError(where + ": the size line announces " + std::to_string(entries) +
-                         " entries, the file has " + std::to_string(counted));
-  SparseMatrixd a;
-  {
-    // MarketIO reports an entry outside the matrix on std::cerr and drops it: caught here. The
-    // redirection is process-wide, so models built in parallel (a sweep's threads) take turns.
-    static std::mutex cerr_taken;
-    const std::lock_guard<std::mutex> lock(cerr_taken);
-    std::ostringstream complaints;
-    std::streambuf* old = std::cerr.rdbuf(complaints.rdbuf());
-    const bool ok = Eigen::loadMarket(a, path);
-    std::cerr.rdbuf(old);
-    if (!ok || !complaints.str().empty())
-      throw ParameterError(where + ": unreadable entries (" + trim(complaints.str()) + ")");
-  }
-  for (int c = 0; c < a.outerSize(); ++c)
-    for (SparseMatrixd::InnerIterator it(a, c); it; ++it) {
-      if (!std::isfinite(it.value()))
-        throw ParameterError(where + ": entry (" + std::to_string(it.row() + 1) + ", " +
-                             std::to_string(c + 1) + ") is " + exact_text(it.value()));
-      if (w[4] == "symmetric" && it.row() < c)
-        throw ParameterError(where + ": entry (" + std::to_string(it.row() + 1) + ", " +
-                             std::to_string(c + 1) +
-                             ") lies above the diagonal; a symmetric file holds the lower "
-                             "triangle (row >= column)");
+    if (!parse_number(f[2], v, why))
+      throw ParameterError(at + ": value '" + printable(f[2]) + "' " + why);
+    if (!std::isfinite(v))
+      throw ParameterError(at + ": value " + exact_text(v) + ": every entry must be finite");
+    if (std::abs(v) > scale) {
+      scale = std::abs(v);
+      scale_line = file.number();
     }
-  if (w[4] == "symmetric") {
-    SparseMatrixd upper = a.transpose();
-    SparseMatrixd diagonal(a.rows(), a.cols());
-    std::vector<Eigen::Triplet<double>> d;
-    for (int c = 0; c < a.outerSize(); ++c)
-      for (SparseMatrixd::InnerIterator it(a, c); it; ++it)
-        if (it.row() == c) d.emplace_back(c, c, it.value());
-    diagonal.setFromTriplets(d.begin(), d.end());
-    a = SparseMatrixd(a + upper - diagonal);
-  } else {
+    entries.push_back({static_cast<int>(i - 1), static_cast<int>(j - 1), v, file.number()});
+  }
+  if (announced < 0) throw ParameterError(where + ": no size line");
+  if (static_cast<long long>(entries.size()) != announced)
+    throw ParameterError(where + ": the size line announces " + std::to_string(announced) +
+                         " entries, the file has " + std::to_string(entries.size()));
+  if (!scale_ok(scale))
+    throw ParameterError(where + " line " + std::to_string(scale_line) + ": |entry| " +
+                         exact_text(scale) + " is the largest; " + kScaleRule);
+  // each entry once: setFromTriplets would sum a repeated one silently
+  std::sort(entries.begin(), entries.end(), [](const MarketEntry& a, const MarketEntry& b) {
+    return std::tie(a.col, a.row, a.line) < std::tie(b.col, b.row, b.line);
+  });
+  for (std::size_t k = 1; k < entries.size(); ++k)
+    if (entries[k].row == entries[k - 1].row && entries[k].col == entries[k - 1].col)
+      throw ParameterError(where + " line " + std::to_string(entries[k].line) + ": entry (" +
+                           std::to_string(entries[k].row + 1) + ", " +
+                           std::to_string(entries[k].col + 1) + ") given twice (first on line " +
+                           std::to_string(entries[k - 1].line) + ")");
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(symmetric ? 2 * entries.size() : entries.size());
+  for (const MarketEntry& e : entries) {
+    t.emplace_back(e.row, e.col, e.value);
+    if (symmetric && e.row != e.col) t.emplace_back(e.col, e.row, e.value);
+  }
+  std::vector<MarketEntry>().swap(entries);
+  SparseMatrixd a(n, n);
+  a.setFromTriplets(t.begin(), t.end());
+  if (!symmetric) {
     // symmetric to rounding, entry by entry, then made exactly so
-    const SparseMatrixd t = a.transpose();
-    const double scale = a.nonZeros() ? a.coeffs().cwiseAbs().maxCoeff() : 0.0;
-    const SparseMatrixd asym = a - t;
+    const SparseMatrixd at = a.transpose();
+    const SparseMatrixd asym = a - at;
     const double worst = asym.nonZeros() ? asym.coeffs().cwiseAbs().maxCoeff() : 0.0;
     if (worst > 1e-12 * scale)
       throw ParameterError(where + ": not symmetric (max |A − Aᵀ| = " + exact_text(worst) +
                            " against max |A| = " + exact_text(scale) + ")");
-    a = 0.5 * (a + t);
+    a = 0.5 * (a + at);
   }
   a.prune(0.0);
   a.makeCompressed();
   return a;
 }
 
-std::vector<int> read_node_set(const std::string& path, const std::string& owner) {
+/// The node ids of frame_a.txt or frame_b.txt: at least one, each once.
+std::vector<int> read_node_set(const std::string& path, const std::string& frame,
+                               const std::string& owner) {
+  TextFile file(path, owner);
   std::vector<int> out;
-  for (const auto& [number, line] : data_lines(path, owner))
-    for (const std::string& f : fields(line))
-      out.push_back(whole_number(f, owner + ": " + path + " line " + std::to_string(number)));
+  std::map<int, long long> first;
+  for (const DataLine& line : data_lines(file)) {
+    const std::string at = file.where() + " line " + std::to_string(line.number);
+    for (const std::string& f : fields(line.text)) {
+      const int id = node_id(f, at);
+      const auto [it, fresh] = first.emplace(id, line.number);
+      if (!fresh)
+        throw ParameterError(at + ": node " + std::to_string(id) + " listed twice (first on line " +
+                             std::to_string(it->second) + ")");
+      out.push_back(id);
+    }
+  }
+  if (out.empty())
+    throw ParameterError(file.where() + ": lists no node; give " + frame +
+                         "'s node ids, separated by commas, blanks or lines");
   return out;
+}
+
+/// The checks of an FeModel that every source shares (files or a program): sizes, the dof map,
+/// finite coordinates within kMaxCoordinate, finite and symmetric matrices of a usable scale.
+void check_fe_model(const FeModel& fe, const std::string& owner) {
+  const auto n = static_cast<Eigen::Index>(fe.dofs.size());
+  if (n == 0) throw ParameterError(owner + ": the dof map is empty");
+  for (const auto& [a, name] : {std::pair{&fe.M, "mass"}, std::pair{&fe.K, "stiffness"}})
+    if (a->rows() != n || a->cols() != n)
+      throw ParameterError(owner + ": the " + name + " matrix is " + std::to_string(a->rows()) +
+                           " × " + std::to_string(a->cols()) + ", the dof map has " +
+                           std::to_string(n) + " dofs");
+  for (const auto& [id, x] : fe.nodes)
+    for (int k = 0; k < 3; ++k)
+      if (!(std::abs(x(k)) <= kMaxCoordinate))
+        throw ParameterError(owner + ": node " + std::to_string(id) + "'s " + "xyz"[k] +
+                             " must be a finite number of metres from -1e6 to 1e6, got " +
+                             exact_text(x(k)));
+  std::set<std::pair<int, int>> seen;
+  for (const FeModel::Dof& d : fe.dofs) {
+    const std::string dof = std::to_string(d.node) + "." + std::to_string(d.direction);
+    if (d.direction < 1 || d.direction > 6)
+      throw ParameterError(owner + ": dof " + dof + ": direction must be 1 to 6");
+    if (!fe.nodes.count(d.node))
+      throw ParameterError(owner + ": dof " + dof + ": node " + std::to_string(d.node) +
+                           " has no coordinates");
+    if (!seen.insert({d.node, d.direction}).second)
+      throw ParameterError(owner + ": dof " + dof + " given twice");
+  }
+  for (const auto& [a, name] : {std::pair{&fe.M, "mass"}, std::pair{&fe.K, "stiffness"}}) {
+    double scale = 0.0;
+    for (int c = 0; c < a->outerSize(); ++c)
+      for (SparseMatrixd::InnerIterator it(*a, c); it; ++it) {
+        if (!std::isfinite(it.value()))
+          throw ParameterError(owner + ": the " + name + " matrix's entry (" +
+                               std::to_string(it.row() + 1) + ", " + std::to_string(c + 1) +
+                               ") is " + exact_text(it.value()) + ": every entry must be finite");
+        scale = std::max(scale, std::abs(it.value()));
+      }
+    if (!scale_ok(scale))
+      throw ParameterError(owner + ": the " + name + " matrix's largest |entry| is " +
+                           exact_text(scale) + "; " + kScaleRule);
+    const SparseMatrixd asym = *a - SparseMatrixd(a->transpose());
+    const double worst = asym.nonZeros() ? asym.coeffs().cwiseAbs().maxCoeff() : 0.0;
+    if (worst > 1e-12 * scale)
+      throw ParameterError(owner + ": the " + name + " matrix is not symmetric (max |A − Aᵀ| = " +
+                           exact_text(worst) + " against max |A| = " + exact_text(scale) + ")");
+  }
 }
 
 /// ε_ijk
@@ -196,63 +412,111 @@ double levi_civita(int i, int j, int k) {
 FeModel read_fe_model(const std::string& folder, const std::string& owner) {
   FeModel fe;
   const std::string dir = folder.empty() ? std::string(".") : folder;
-  fe.M = read_matrix(dir + "/mass.mtx", owner);
-  fe.K = read_matrix(dir + "/stiffness.mtx", owner);
-  if (fe.M.rows() != fe.K.rows())
-    throw ParameterError(owner + ": mass.mtx is " + std::to_string(fe.M.rows()) + " × " +
-                         std::to_string(fe.M.rows()) + ", stiffness.mtx " +
-                         std::to_string(fe.K.rows()) + " × " + std::to_string(fe.K.rows()));
-  for (const auto& [number, line] : data_lines(dir + "/nodes.txt", owner)) {
-    const std::string where = owner + ": " + dir + "/nodes.txt line " + std::to_string(number);
-    const auto f = fields(line);
-    if (f.size() != 4) throw ParameterError(where + ": expected 'id, x, y, z', got '" + line + "'");
-    const int id = whole_number(f[0], where);
-    if (!fe.nodes
-             .emplace(id, Vec3d(coordinate(f[1], where), coordinate(f[2], where),
-                                coordinate(f[3], where)))
-             .second)
-      throw ParameterError(where + ": node " + std::to_string(id) + " given twice");
+  {
+    std::error_code ec;
+    const auto s = std::filesystem::status(dir, ec);
+    if (!std::filesystem::exists(s))
+      throw ParameterError(owner + ": " + printable(dir) + ": no such folder");
+    if (!std::filesystem::is_directory(s))
+      throw ParameterError(owner + ": " + printable(dir) +
+                           ": is not a folder; give the folder that holds mass.mtx, "
+                           "stiffness.mtx, dofs.txt, nodes.txt, frame_a.txt and frame_b.txt");
   }
-  std::set<std::pair<int, int>> seen;
-  for (const auto& [number, line] : data_lines(dir + "/dofs.txt", owner)) {
-    const std::string where = owner + ": " + dir + "/dofs.txt line " + std::to_string(number);
-    const auto dot = line.find('.');
-    if (dot == std::string::npos)
-      throw ParameterError(where + ": expected 'node.direction' (e.g. 12.3), got '" + line + "'");
-    FeModel::Dof d{whole_number(line.substr(0, dot), where),
-                   whole_number(line.substr(dot + 1), where)};
-    if (d.direction < 1 || d.direction > 6)
-      throw ParameterError(where + ": direction " + std::to_string(d.direction) +
-                           " (1..3 translate along x, y, z; 4..6 rotate about them)");
-    if (!fe.nodes.count(d.node))
-      throw ParameterError(where + ": node " + std::to_string(d.node) + " is not in nodes.txt");
-    if (!seen.insert({d.node, d.direction}).second)
-      throw ParameterError(where + ": dof " + line + " given twice");
-    fe.dofs.push_back(d);
+  // the text files first: their counts bound the matrices' sizes, which are checked against
+  // them before anything of those sizes is allocated
+  {
+    TextFile file(dir + "/nodes.txt", owner);
+    std::map<int, long long> first;
+    for (const DataLine& line : data_lines(file)) {
+      const std::string at = file.where() + " line " + std::to_string(line.number);
+      const auto f = fields(line.text);
+      if (f.size() != 4)
+        throw ParameterError(at + ": expected 'id, x, y, z', got '" + printable(line.text) + "'");
+      const int id = node_id(f[0], at);
+      Vec3d x;
+      for (int k = 0; k < 3; ++k) {
+        double v = 0.0;
+        std::string why;
+        if (!parse_number(f[k + 1], v, why))
+          throw ParameterError(at + ": node " + std::to_string(id) + "'s " + "xyz"[k] + " '" +
+                               printable(f[k + 1]) + "' " + why);
+        if (!(std::abs(v) <= kMaxCoordinate))
+          throw ParameterError(at + ": node " + std::to_string(id) + "'s " + "xyz"[k] +
+                               " must be a finite number of metres from -1e6 to 1e6, got " +
+                               printable(f[k + 1]));
+        x(k) = v;
+      }
+      const auto [it, fresh] = first.emplace(id, line.number);
+      if (!fresh)
+        throw ParameterError(at + ": node " + std::to_string(id) + " given twice (first on line " +
+                             std::to_string(it->second) + ")");
+      fe.nodes.emplace(id, x);
+    }
+    if (fe.nodes.empty())
+      throw ParameterError(file.where() + ": holds no node line ('id, x, y, z')");
   }
-  if (static_cast<Eigen::Index>(fe.dofs.size()) != fe.M.rows())
-    throw ParameterError(owner + ": dofs.txt lists " + std::to_string(fe.dofs.size()) +
-                         " dofs, the matrices have " + std::to_string(fe.M.rows()) + " rows");
-  fe.frame_a = read_node_set(dir + "/frame_a.txt", owner);
-  fe.frame_b = read_node_set(dir + "/frame_b.txt", owner);
+  {
+    TextFile file(dir + "/dofs.txt", owner);
+    std::map<std::pair<int, int>, long long> first;
+    for (const DataLine& line : data_lines(file)) {
+      const std::string at = file.where() + " line " + std::to_string(line.number);
+      const auto dot = line.text.find('.');
+      if (dot == std::string::npos)
+        throw ParameterError(at + ": expected 'node.direction' (e.g. 12.3), got '" +
+                             printable(line.text) + "'");
+      const int node = node_id(trim(line.text.substr(0, dot)), at);
+      const std::string direction = trim(line.text.substr(dot + 1));
+      long long d = 0;
+      if (!parse_whole(direction, d) || d < 1 || d > 6)
+        throw ParameterError(at + ": direction " + printable(direction) +
+                             " (1..3 translate along x, y, z; 4..6 rotate about them)");
+      if (!fe.nodes.count(node))
+        throw ParameterError(at + ": node " + std::to_string(node) + " is not in nodes.txt");
+      const auto [it, fresh] = first.emplace(std::pair{node, static_cast<int>(d)}, line.number);
+      if (!fresh)
+        throw ParameterError(at + ": dof " + std::to_string(node) + "." + std::to_string(d) +
+                             " given twice (first on line " + std::to_string(it->second) + ")");
+      fe.dofs.push_back({node, static_cast<int>(d)});
+    }
+    if (fe.dofs.empty())
+      throw ParameterError(file.where() + ": lists no dof ('node.direction' per matrix row)");
+  }
+  // at most 6 dofs per node of an int-indexed map: n fits an int
+  const int n = static_cast<int>(fe.dofs.size());
+  fe.M = read_matrix(dir + "/mass.mtx", n, owner);
+  fe.K = read_matrix(dir + "/stiffness.mtx", n, owner);
+  fe.frame_a = read_node_set(dir + "/frame_a.txt", "frame_a", owner);
+  fe.frame_b = read_node_set(dir + "/frame_b.txt", "frame_b", owner);
   return fe;
 }
 
 void write_fe_model(const FeModel& fe, const std::string& folder) {
   std::error_code ec;
+  const auto s = std::filesystem::status(folder, ec);
+  if (std::filesystem::exists(s) && !std::filesystem::is_directory(s))
+    throw WriteError(printable(folder) + ": exists and is not a folder");
   std::filesystem::create_directories(folder, ec);
+  if (ec) throw WriteError(printable(folder) + ": cannot create the folder: " + ec.message());
   auto matrix = [&](const SparseMatrixd& a, const std::string& file) {
-    const SparseMatrixd lower = a.triangularView<Eigen::Lower>();
-    if (!Eigen::saveMarket(lower, folder + "/" + file, Eigen::Symmetric))
-      throw WriteError("cannot write " + folder + "/" + file);
+    // the lower triangle, 17 significant digits: reading it back gives every double exactly
+    long long count = 0;
+    for (int c = 0; c < a.outerSize(); ++c)
+      for (SparseMatrixd::InnerIterator it(a, c); it; ++it) count += it.row() >= c;
+    std::string out = "%%MatrixMarket matrix coordinate real symmetric\n" +
+                      std::to_string(a.rows()) + " " + std::to_string(a.cols()) + " " +
+                      std::to_string(count) + "\n";
+    char entry[80];
+    for (int c = 0; c < a.outerSize(); ++c)
+      for (SparseMatrixd::InnerIterator it(a, c); it; ++it)
+        if (it.row() >= c) {
+          std::snprintf(entry, sizeof entry, "%ld %d %.17g\n", static_cast<long>(it.row() + 1),
+                        c + 1, it.value());
+          out += entry;
+        }
+    write_output_file(folder + "/" + file, out);
   };
   matrix(fe.M, "mass.mtx");
   matrix(fe.K, "stiffness.mtx");
-  auto text = [&](const std::string& file, const std::string& content) {
-    std::ofstream out(folder + "/" + file);
-    out << content;
-    if (!out) throw WriteError("cannot write " + folder + "/" + file);
-  };
   std::ostringstream dofs, nodes, a, b;
   for (const FeModel::Dof& d : fe.dofs) dofs << d.node << "." << d.direction << "\n";
   nodes << std::setprecision(17);
@@ -260,18 +524,16 @@ void write_fe_model(const FeModel& fe, const std::string& folder) {
     nodes << id << ", " << x(0) << ", " << x(1) << ", " << x(2) << "\n";
   for (int n : fe.frame_a) a << n << "\n";
   for (int n : fe.frame_b) b << n << "\n";
-  text("dofs.txt", dofs.str());
-  text("nodes.txt", nodes.str());
-  text("frame_a.txt", a.str());
-  text("frame_b.txt", b.str());
+  write_output_file(folder + "/dofs.txt", dofs.str());
+  write_output_file(folder + "/nodes.txt", nodes.str());
+  write_output_file(folder + "/frame_a.txt", a.str());
+  write_output_file(folder + "/frame_b.txt", b.str());
 }
 
 std::shared_ptr<const FlexibleData> fe_body_data(const FeModel& fe, const RayleighDamping& damping,
                                                  const std::string& owner) {
+  check_fe_model(fe, owner);
   const int n = static_cast<int>(fe.dofs.size());
-  if (fe.M.rows() != n || fe.K.rows() != n)
-    throw ParameterError(owner + ": the matrices have " + std::to_string(fe.M.rows()) +
-                         " rows, the dof map " + std::to_string(n));
   if (fe.frame_a.empty() || fe.frame_b.empty())
     throw ParameterError(owner + ": frame_a and frame_b need at least one node each (" +
                          std::to_string(fe.frame_a.size()) + " and " +
@@ -505,8 +767,9 @@ std::shared_ptr<const FlexibleData> fe_body_data(const FeModel& fe, const Raylei
   {
     // frame_b's six dofs must each move some node: one solid node, or nodes on a line, carry
     // no rotation about it
-    const Eigen::MatrixXd Tb = Eigen::MatrixXd(T).rightCols(6);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> g(Tb.transpose() * Tb);
+    const SparseMatrixd Tb = T.rightCols(6);  // sparse: T is n × (n − clamped)
+    const Eigen::Matrix<double, 6, 6> G = Eigen::MatrixXd(Tb.transpose() * Tb);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> g(G);
     if (!(g.eigenvalues()(0) > 1e-12 * g.eigenvalues()(5)))
       throw ParameterError(owner + ": frame_b's " + std::to_string(on_b.size()) +
                            " nodes do not fix all six of its dofs (a single node of solid " +
@@ -548,6 +811,9 @@ std::string describe_fe_data(const FeModel& fe, const FlexibleData& data) {
 }
 
 FeModel beam_fe_model(const BeamSpec& b) {
+  if (b.nelm < 1 || b.nelm > 10000)
+    throw ParameterError("beam.nelm: must be a whole number from 1 to 10000, got " +
+                         std::to_string(b.nelm));
   const int nodes = b.nelm + 1, n = 6 * nodes;
   std::vector<Eigen::Triplet<double>> m, k;
   for (int j = 1; j <= b.nelm; ++j) {

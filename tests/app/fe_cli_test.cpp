@@ -3,10 +3,14 @@
 // against beam theory and the box's closed-form inertia.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -16,7 +20,9 @@
 namespace flexframe {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 /// The number after "<name> = " in `text` (NaN when absent). (No std::regex: GCC 12 warns
 /// inside it at -O1 with the sanitizers, and the build treats warnings as errors.)
@@ -94,6 +100,193 @@ TEST(FeCli, CalculixCantileverAgreesWithBeamTheory) {
   // −z turns it about +y by P·L²/(2EI) (measured −0.7 %; the same 1.5 %)
   const double slope = P * L * L / (2.0 * E * I);
   EXPECT_NEAR(value_of(o.out, "theta_b[2]"), slope, 0.015 * slope);
+}
+
+// ---- hostile input (docs/fe-import.md, "What the files may hold"; docs/errors.md)
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+/// A folder with the exported thesis beam (5 elements: 36 dofs, 30 coordinates once clamped).
+std::string beam_folder(const std::string& suffix, const std::string& nelm = "5") {
+  const std::string dir = test::scratch(suffix);
+  std::filesystem::remove_all(dir);
+  const test::CliOutput o = test::run_cli("fe --export-beam " + dir + " --nelm " + nelm);
+  EXPECT_EQ(o.status, 0) << o.err;
+  return dir;
+}
+
+/// Seconds since `start`.
+double since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Runs under `ulimit -v`; AddressSanitizer reserves terabytes of address space for its shadow
+// memory, so the sanitizer run excludes tests named MemoryLimit (.ci/run).
+TEST(MemoryLimit, AnFeMatrixHeaderOfAHundredMillionRowsIsRefusedAtOnceInLittleMemory) {
+  // a 78-byte mass.mtx claiming 1e8 × 1e8 cost 9.6 s and 2 GB before its size was compared with
+  // dofs.txt; 2e9 rows under ulimit -v 3000000 ended with exit 5 and no message at all
+  const std::string dir = beam_folder("_huge");
+  for (const char* rows : {"100000000", "2000000000"}) {
+    write_text(dir + "/mass.mtx", std::string("%%MatrixMarket matrix coordinate real symmetric\n") +
+                                      rows + " " + rows + " 1\n1 1 1.0\n");
+    const auto start = std::chrono::steady_clock::now();
+    const test::CliOutput o = test::run_cli("fe " + dir, 60, "ulimit -v 1000000; ");
+    const double took = since(start);
+    EXPECT_EQ(o.status, 2) << o.err;
+    EXPECT_THAT(o.err, HasSubstr(std::string("mass.mtx line 2: the size line gives ") + rows +
+                                 " × " + rows + ", but dofs.txt lists 36 dofs"));
+    // the process and its shell start and read six small files in about 20 ms; 3 s leaves room
+    // for a loaded machine and is still a third of the 9.6 s the allocation took
+    EXPECT_LT(took, 3.0) << rows;
+  }
+}
+
+TEST(MemoryLimit, AnFeBodyTooLargeForTheMemoryIsReportedWithAMessage) {
+  // 1500 elements, 9006 dofs: the full body's analysis is sparse and fits in 500 MB (the check
+  // of frame_b's interface must not take a dense n × n copy of T, 650 MB); the modal reduction's
+  // dense eigenproblem of 8994 coordinates (650 MB) cannot: exit 5, naming the stage
+  const std::string dir = beam_folder("_large", "1500");
+  const test::CliOutput o =
+      test::run_cli("fe " + dir + " --frequencies 1 --modes 4", 120, "ulimit -v 500000; ");
+  EXPECT_EQ(o.status, 5) << o.err;
+  EXPECT_THAT(o.out, HasSubstr("full body, frame_b free: 9000 coordinates"));
+  EXPECT_THAT(o.err, AllOf(HasSubstr("error: out of memory while reducing the FE body of "),
+                           HasSubstr("(a dense eigenproblem of its 8994 interior coordinates)"),
+                           HasSubstr("GiB address space (ulimit -v)")));
+}
+
+TEST(FeCli, OptionsAreRangeCheckedWithTheRuleTheyBreak) {
+  const std::string dir = beam_folder("_options");
+  const std::string out = test::scratch("_out");
+  std::filesystem::remove_all(out);
+  const std::string load = "must be a finite number from -1e15 to 1e15 ";
+  const std::pair<std::string, std::string> bad[] = {
+      // an int overflow: nelm -2147483648 was written, with exit 0
+      {"--export-beam " + out + " --nelm 3000000000",
+       "--nelm must be a whole number from 1 to 10000, got 3000000000"},
+      {"--export-beam " + out + " --nelm 2.5",
+       "--nelm must be a whole number from 1 to 10000, got 2.5"},
+      {"--export-beam " + out + " --nelm abc",
+       "--nelm must be a whole number from 1 to 10000, got 'abc' (is not a number)"},
+      {"--export-beam " + out + " --modes 4",
+       "--modes applies to reading a FOLDER; --export-beam only writes files"},
+      {dir + " --export-beam " + out, "fe: give FOLDER or --export-beam DIR, not both"},
+      {dir + " --nelm 4", "--nelm applies only with --export-beam DIR"},
+      {dir + " --frequencies 3000000000",
+       "--frequencies must be a whole number from 1 to 100, got 3000000000"},
+      {dir + " --frequencies 0", "--frequencies must be a whole number from 1 to 100, got 0"},
+      {dir + " --modes 3000000000",
+       "--modes must be auto or a whole number from 1 to the body's coordinates less frame_b's "
+       "six, got 3000000000"},
+      {dir + " --modes 100",
+       "--modes must be auto or a whole number from 1 to 24 (the body's 30 coordinates less "
+       "frame_b's six), got 100"},
+      {dir + " --modes 4 --f-max 100", "--modes and --f-max: give one, not both"},
+      {dir + " --f-max nan", "--f-max must be a positive finite frequency [Hz], got nan"},
+      // ignored before: the output read as an automatic choice at that tolerance
+      {dir + " --mode-tol 0.5",
+       "--mode-tol applies only with --modes auto (the target of its choice), and no --modes is "
+       "given"},
+      {dir + " --modes 4 --mode-tol 0.5",
+       "--mode-tol applies only with --modes auto (the target "
+       "of its choice), got --modes 4"},
+      {dir + " --modes auto --mode-tol 2",
+       "--mode-tol must be a number between 0 and 1 (exclusive), got 2"},
+      // printed u_b = nan m before
+      {dir + " --load nan,0,0,0,0,0", "--load 'nan,0,0,0,0,0': fx " + load + "[N], got nan"},
+      {dir + " --load 0,0,0,0,0,inf", "--load '0,0,0,0,0,inf': tz " + load + "[N·m], got inf"},
+      {dir + " --load 0,1e300,0,0,0,0", "fy " + load + "[N], got 1e300"},
+      {dir + " --load 1,2,3,4,5,6,", "expected fx,fy,fz,tx,ty,tz (6 numbers), got 7"}};
+  for (const auto& [args, message] : bad) {
+    const test::CliOutput o = test::run_cli("fe " + args);
+    EXPECT_EQ(o.status, 2) << args << "\n" << o.out << o.err;
+    EXPECT_THAT(o.err, HasSubstr(message)) << args;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out)) << "an export refused for its options wrote files";
+}
+
+TEST(FeCli, InputsThatAreNotRegularFilesAreRefusedWithoutWaiting) {
+  // a FIFO as mass.mtx blocked `fe` until the 20 s timeout (exit 124); a directory as nodes.txt
+  // read as an empty file
+  const std::string dir = beam_folder("_fifo");
+  std::filesystem::remove(dir + "/mass.mtx");
+  ASSERT_EQ(::mkfifo((dir + "/mass.mtx").c_str(), 0600), 0);
+  const test::CliOutput fifo = test::run_cli("fe " + dir, 20);
+  EXPECT_EQ(fifo.status, 2) << fifo.err;
+  EXPECT_THAT(fifo.err, HasSubstr("mass.mtx: is not a regular file (a FIFO, a device or a "
+                                  "socket); expected a file"));
+  std::filesystem::remove(dir + "/nodes.txt");
+  std::filesystem::create_directory(dir + "/nodes.txt");
+  const test::CliOutput d = test::run_cli("fe " + dir, 20);
+  EXPECT_EQ(d.status, 2) << d.err;
+  EXPECT_THAT(d.err, HasSubstr("nodes.txt: is a directory; expected a file"));
+}
+
+TEST(FeCli, ExportingOntoATargetThatIsNotARegularFileIsRefused) {
+  // a FIFO in the export folder that no one reads blocked the writer (exit 124); now refused at
+  // once, exit 4, and a symlinked target is followed: the file it names is written
+  const std::string dir = test::scratch("_target");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(::mkfifo((dir + "/mass.mtx").c_str(), 0600), 0);
+  const test::CliOutput o = test::run_cli("fe --export-beam " + dir, 20);
+  EXPECT_EQ(o.status, 4) << o.err;
+  EXPECT_THAT(o.err, HasSubstr("mass.mtx: is a pipe (FIFO) that no process reads"));
+  std::filesystem::remove(dir + "/mass.mtx");
+  write_text(dir + "/elsewhere.txt", "old\n");
+  std::filesystem::create_symlink("elsewhere.txt", dir + "/nodes.txt");
+  const test::CliOutput l = test::run_cli("fe --export-beam " + dir + " --nelm 1");
+  EXPECT_EQ(l.status, 0) << l.err;
+  EXPECT_EQ(test::slurp(dir + "/elsewhere.txt"), "1, 0, 0, 0\n2, 1, 0, 0\n");
+  EXPECT_TRUE(std::filesystem::is_symlink(dir + "/nodes.txt"));
+}
+
+/// `path`'s matrix entries multiplied by `factor`, with 17 digits.
+void scale_entries(const std::string& path, double factor) {
+  std::ifstream in(path);
+  std::ostringstream out;
+  std::string line;
+  for (int k = 0; std::getline(in, line); ++k) {
+    int i = 0, j = 0;
+    double v = 0.0;
+    char text[80];
+    if (k >= 2 && std::sscanf(line.c_str(), "%d %d %lf", &i, &j, &v) == 3) {
+      std::snprintf(text, sizeof text, "%d %d %.17g", i, j, v * factor);
+      line = text;
+    }
+    out << line << "\n";
+  }
+  in.close();
+  write_text(path, out.str());
+}
+
+TEST(FeCli, BadNumbersInTheFilesAreRefusedNotPrintedAsNan) {
+  // the mass scaled by 1e300 or 1e-300 printed "frequency[1] = nan Hz" with exit 0; a NaN node
+  // coordinate a centre of mass of (nan, nan, nan) m
+  for (const double factor : {1e300, 1e-300}) {
+    const std::string dir = beam_folder("_scaled");
+    scale_entries(dir + "/mass.mtx", factor);
+    const test::CliOutput o = test::run_cli("fe " + dir);
+    EXPECT_EQ(o.status, 2) << factor << o.out;
+    EXPECT_THAT(o.err, HasSubstr("the largest |entry| of each matrix must lie between 1e-50 and "
+                                 "1e50 (give SI units: kg, N/m, m)"))
+        << factor;
+    EXPECT_THAT(o.out, Not(HasSubstr("nan")));
+  }
+  const std::string dir = beam_folder("_nan_node");
+  write_text(dir + "/nodes.txt",
+             "1, 0, 0, 0\n2, nan, 0, 0\n3, 0.4, 0, 0\n4, 0.6, 0, 0\n5, 0.8, 0, 0\n6, 1, 0, 0\n");
+  const test::CliOutput o = test::run_cli("fe " + dir);
+  EXPECT_EQ(o.status, 2);
+  EXPECT_THAT(o.err, HasSubstr("nodes.txt line 2: node 2's x must be a finite number of metres "
+                               "from -1e6 to 1e6, got nan"));
+  // and a control sequence in a file reaches the terminal escaped (here: clear the screen)
+  write_text(dir + "/nodes.txt", "1, 0, 0, \x1b[2J\n");
+  const test::CliOutput e = test::run_cli("fe " + dir);
+  EXPECT_EQ(e.status, 2);
+  EXPECT_THAT(e.err, AllOf(HasSubstr("'\\x1b[2J' is not a number"), Not(HasSubstr("\x1b"))));
 }
 
 }  // namespace

@@ -6,10 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 
 #include "flexframe/components/dyn_beam.hpp"
 #include "flexframe/components/fixed.hpp"
@@ -21,7 +24,9 @@
 namespace flexframe {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::string folder(const std::string& name) {
   const std::string dir = ::testing::TempDir() + "fe_body_test_" + name;
@@ -176,6 +181,15 @@ std::string error_of(const std::string& dir) {
   return "accepted";
 }
 
+std::string data_error_of(const FeModel& fe) {
+  try {
+    fe_body_data(fe, {}, "part");
+  } catch (const ParameterError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 TEST(FeBody, BadFilesAreNamedWithTheLineAndTheValue) {
   BeamSpec spec;
   spec.nelm = 2;
@@ -221,6 +235,246 @@ TEST(FeBody, BadFilesAreNamedWithTheLineAndTheValue) {
   EXPECT_THAT(error_of(dir), HasSubstr("line 1 must be '%%MatrixMarket matrix coordinate real"));
   std::filesystem::remove(dir + "/mass.mtx");
   EXPECT_THAT(error_of(dir), HasSubstr("mass.mtx: cannot read the file"));
+}
+
+// ---- hostile files: the rules of docs/fe-import.md, "What the files may hold"
+
+/// A folder with the files of a 2-element beam (3 nodes, 18 dofs), to be spoilt one at a time.
+std::string good_folder(const std::string& name) {
+  BeamSpec spec;
+  spec.nelm = 2;
+  const std::string dir = folder(name);
+  write_fe_model(beam_fe_model(spec), dir);
+  return dir;
+}
+
+const std::string kBanner = "%%MatrixMarket matrix coordinate real symmetric\n";
+
+TEST(FeBody, AMatrixSizeIsCheckedAgainstTheDofMapBeforeAnythingIsAllocated) {
+  // a 78-byte mass.mtx whose size line claims 1e8 × 1e8: refused at that line, before the
+  // 400 MB of column pointers that Eigen's reader allocated first (9.6 s and 2 GB before)
+  const std::string dir = good_folder("huge_header");
+  write_text(dir + "/mass.mtx", kBanner + "100000000 100000000 1\n1 1 1.0\n");
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THAT(error_of(dir), HasSubstr("mass.mtx line 2: the size line gives 100000000 × "
+                                       "100000000, but dofs.txt lists 18 dofs: the matrix must "
+                                       "be 18 × 18 (a row and a column per dof)"));
+  const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+  // six small files take about a millisecond; 2 s leaves room for a loaded machine and the
+  // sanitizers, and is still well below the 9.6 s of the allocation
+  EXPECT_LT(took.count(), 2.0);
+  // more entries than the rest of the file, or the lower triangle, can hold (room is made
+  // for at most what the file's bytes can hold)
+  write_text(dir + "/mass.mtx", kBanner + "18 18 100\n1 1 1.0\n");
+  EXPECT_THAT(error_of(dir), HasSubstr("the size line announces 100 entries, the file has 1"));
+  write_text(dir + "/mass.mtx", kBanner + "18 18 172\n");
+  EXPECT_THAT(error_of(dir), HasSubstr("more than the 171 of the lower triangle of a 18 × 18"));
+  // the other matrix against the same count: a 5-element beam's stiffness
+  const std::string other = good_folder("huge_header_other");
+  write_fe_model(beam_fe_model(BeamSpec{}), other);
+  std::filesystem::remove_all(dir);
+  std::filesystem::copy(good_folder("huge_header_again"), dir);
+  std::filesystem::copy_file(other + "/stiffness.mtx", dir + "/stiffness.mtx",
+                             std::filesystem::copy_options::overwrite_existing);
+  EXPECT_THAT(error_of(dir), HasSubstr("stiffness.mtx line 2: the size line gives 36 × 36, but "
+                                       "dofs.txt lists 18 dofs"));
+}
+
+/// `path`'s entries multiplied by `factor`, each with 17 digits.
+void scale_entries(const std::string& path, double factor) {
+  std::ifstream in(path);
+  std::ostringstream out;
+  std::string line;
+  for (int k = 0; std::getline(in, line); ++k) {
+    int i = 0, j = 0;
+    double v = 0.0;
+    char text[80];
+    if (k >= 2 && std::sscanf(line.c_str(), "%d %d %lf", &i, &j, &v) == 3) {
+      std::snprintf(text, sizeof text, "%d %d %.17g", i, j, v * factor);
+      line = text;
+    }
+    out << line << "\n";
+  }
+  in.close();
+  write_text(path, out.str());
+}
+
+TEST(FeBody, EntriesMustBeFiniteEachGivenOnceAndEachMatrixOfAUsableScale) {
+  const std::string dir = good_folder("entries");
+  const std::pair<std::string, const char*> bad[] = {
+      {"18 18 1\n1 1 nan\n", "mass.mtx line 3: value nan: every entry must be finite"},
+      {"18 18 1\n1 1 -inf\n", "mass.mtx line 3: value -inf: every entry must be finite"},
+      {"18 18 1\n1 1 1e400\n", "mass.mtx line 3: value '1e400' is out of range"},
+      // Eigen's reader added the two silently
+      {"18 18 2\n1 1 1.0\n1 1 2.0\n", "line 4: entry (1, 1) given twice (first on line 3)"},
+      {"18 18 1\n19 1 1.0\n", "line 3: entry (19, 1) lies outside the 18 × 18 matrix"},
+      {"18 18 1\n-1 1 1.0\n", "line 3: entry (-1, 1) lies outside the 18 × 18 matrix"}};
+  for (const auto& [text, message] : bad) {
+    write_text(dir + "/mass.mtx", kBanner + text);
+    EXPECT_THAT(error_of(dir), HasSubstr(message)) << text;
+  }
+  // scaled by 1e±300 the matrices gave "nan Hz": refused with the rule and its reason
+  for (const double factor : {1e300, 1e-300}) {
+    write_fe_model(beam_fe_model([] {
+                     BeamSpec b;
+                     b.nelm = 2;
+                     return b;
+                   }()),
+                   dir);
+    scale_entries(dir + "/mass.mtx", factor);
+    const std::string e = error_of(dir);
+    EXPECT_THAT(e, HasSubstr("mass.mtx line ")) << factor;
+    EXPECT_THAT(e, HasSubstr("is the largest; the largest |entry| of each matrix must lie between "
+                             "1e-50 and 1e50 (give SI units: kg, N/m, m): the eigen-analysis "
+                             "multiplies up to five entries"))
+        << factor;
+  }
+  // the same rule for a model made by a program
+  BeamSpec spec;
+  spec.nelm = 2;
+  FeModel m = beam_fe_model(spec);
+  m.M *= 1e300;
+  EXPECT_THAT(data_error_of(m), HasSubstr("part: the mass matrix's largest |entry| is "));
+  m = beam_fe_model(spec);
+  m.K.coeffRef(0, 0) = NAN;
+  EXPECT_THAT(data_error_of(m), HasSubstr("part: the stiffness matrix's entry (1, 1) is nan"));
+}
+
+TEST(FeBody, NodeCoordinatesMustBeFiniteAndWithinAThousandKilometres) {
+  // a NaN coordinate gave a centre of mass of (nan, nan, nan) m and was accepted
+  const std::string dir = good_folder("coordinates");
+  const std::pair<const char*, const char*> bad[] = {
+      {"2, nan, 0, 0",
+       "nodes.txt line 2: node 2's x must be a finite number of metres from -1e6 "
+       "to 1e6, got nan"},
+      {"2, 0, inf, 0", "node 2's y must be a finite number of metres from -1e6 to 1e6, got inf"},
+      {"2, 0, 0, -2e6", "node 2's z must be a finite number of metres from -1e6 to 1e6, got -2e6"},
+      {"2, 0, 0, 1e999", "node 2's z '1e999' is out of range"}};
+  for (const auto& [line, message] : bad) {
+    write_text(dir + "/nodes.txt", std::string("1, 0, 0, 0\n") + line + "\n3, 1, 0, 0\n");
+    EXPECT_THAT(error_of(dir), HasSubstr(message)) << line;
+  }
+  BeamSpec spec;
+  spec.nelm = 2;
+  FeModel m = beam_fe_model(spec);
+  m.nodes[2](0) = NAN;
+  EXPECT_THAT(data_error_of(m), HasSubstr("part: node 2's x must be a finite number of metres"));
+}
+
+TEST(FeBody, NodeIdsAreWholeNumbersFromOneEachGivenOnce) {
+  const std::string dir = good_folder("ids");
+  const std::string rule = "a node id must be a whole number from 1 to 2147483647, got ";
+  const std::pair<std::pair<const char*, const char*>, std::string> bad[] = {
+      {{"nodes.txt", "-1, 0, 0, 0\n"}, "nodes.txt line 1: " + rule + "'-1'"},
+      {{"nodes.txt", "0, 0, 0, 0\n"}, "nodes.txt line 1: " + rule + "'0'"},
+      {{"nodes.txt", "3000000000, 0, 0, 0\n"}, "nodes.txt line 1: " + rule + "'3000000000'"},
+      {{"nodes.txt", "1, 0, 0, 0\n# the same again\n1, 1, 0, 0\n"},
+       "nodes.txt line 3: node 1 given twice (first on line 1)"},
+      {{"dofs.txt", "99999999999999999999.1\n"}, "dofs.txt line 1: " + rule},
+      {{"dofs.txt", "1.1\n1.1\n"}, "dofs.txt line 2: dof 1.1 given twice (first on line 1)"},
+      {{"dofs.txt", "1.-1\n"}, "dofs.txt line 1: direction -1 (1..3 translate"},
+      {{"frame_b.txt", "3\n3\n"}, "frame_b.txt line 2: node 3 listed twice (first on line 1)"},
+      {{"frame_a.txt", "1, -5\n"}, "frame_a.txt line 1: " + rule + "'-5'"}};
+  for (const auto& [file, message] : bad) {
+    write_fe_model(beam_fe_model([] {
+                     BeamSpec b;
+                     b.nelm = 2;
+                     return b;
+                   }()),
+                   dir);
+    write_text(dir + "/" + file.first, file.second);
+    EXPECT_THAT(error_of(dir), HasSubstr(message)) << file.first << ": " << file.second;
+  }
+}
+
+TEST(FeBody, EachFileMustBeARegularFileThatIsNotEmptyWithLinesOfAtMostOneMebibyte) {
+  const std::string dir = good_folder("kinds");
+  const std::string copy = folder("kinds_copy");
+  std::filesystem::copy(dir, copy);
+  // a directory where a file belongs read as an empty set ("need at least one node each")
+  std::filesystem::remove(dir + "/frame_a.txt");
+  std::filesystem::create_directory(dir + "/frame_a.txt");
+  EXPECT_THAT(error_of(dir), HasSubstr("frame_a.txt: is a directory; expected a file"));
+  std::filesystem::remove(dir + "/frame_a.txt");
+  // a symlink is followed
+  std::filesystem::create_symlink(copy + "/frame_a.txt", dir + "/frame_a.txt");
+  EXPECT_EQ(error_of(dir), "accepted");
+  // empty files
+  const std::pair<const char*, const char*> empty[] = {
+      {"frame_b.txt", "frame_b.txt: lists no node; give frame_b's node ids"},
+      {"nodes.txt", "nodes.txt: holds no node line"},
+      {"dofs.txt", "dofs.txt: lists no dof"},
+      {"mass.mtx", "mass.mtx: is empty; expected a Matrix Market file"}};
+  for (const auto& [file, message] : empty) {
+    write_text(dir + "/" + file, "");
+    EXPECT_THAT(error_of(dir), HasSubstr(message)) << file;
+    std::filesystem::copy_file(copy + "/" + file, dir + "/" + file,
+                               std::filesystem::copy_options::overwrite_existing);
+  }
+  // a line of 2 MiB, blanks after a good node line: taken whole and trimmed before
+  write_text(dir + "/nodes.txt", "1, 0, 0, 0" + std::string(2 << 20, ' ') + "\n");
+  EXPECT_THAT(error_of(dir),
+              HasSubstr("nodes.txt line 1: longer than 1048576 bytes, the longest line a file of "
+                        "an FE folder may hold"));
+  // the folder itself
+  EXPECT_THAT(error_of(dir + "_none"), HasSubstr("_none: no such folder"));
+  EXPECT_THAT(error_of(copy + "/nodes.txt"), HasSubstr("nodes.txt: is not a folder"));
+}
+
+TEST(FeBody, ControlCharactersFromTheFilesReachMessagesEscaped) {
+  // an escape sequence in a file (here one that retitles the terminal) is shown, not sent
+  const std::string dir = good_folder("escapes");
+  write_text(dir + "/nodes.txt", "1, 0, 0, \x1b]0;owned\x07\n");
+  const std::string e = error_of(dir);
+  EXPECT_THAT(e, HasSubstr("node 1's z '\\x1b]0;owned\\x07' is not a number"));
+  EXPECT_THAT(e, Not(HasSubstr("\x1b")));
+  write_fe_model(beam_fe_model(BeamSpec{}), dir);
+  write_text(dir + "/mass.mtx", "%%MatrixMarket \x9b" + std::string(1000, 'a') + "\n");
+  EXPECT_THAT(error_of(dir), AllOf(Not(HasSubstr("\x9b")), HasSubstr("more bytes)")));
+}
+
+TEST(FeBody, AModelMadeByAProgramIsCheckedAsTheFilesAre) {
+  // a dof whose node has no coordinates threw std::out_of_range (an internal error) before
+  BeamSpec spec;
+  spec.nelm = 2;
+  const FeModel good = beam_fe_model(spec);
+  FeModel m = good;
+  m.dofs[3].node = 9;
+  EXPECT_THAT(data_error_of(m), HasSubstr("part: dof 9.4: node 9 has no coordinates"));
+  m = good;
+  m.dofs[3].direction = 7;
+  EXPECT_THAT(data_error_of(m), HasSubstr("part: dof 1.7: direction must be 1 to 6"));
+  m = good;
+  m.dofs[3] = m.dofs[2];
+  EXPECT_THAT(data_error_of(m), HasSubstr("part: dof 1.3 given twice"));
+  m = good;
+  m.K.conservativeResize(18, 17);
+  EXPECT_THAT(data_error_of(m), HasSubstr("part: the stiffness matrix is 18 × 17, the dof map "
+                                          "has 18 dofs"));
+  m = good;
+  m.M.coeffRef(0, 1) += 1.0;
+  EXPECT_THAT(data_error_of(m), HasSubstr("part: the mass matrix is not symmetric"));
+  // and an exported beam's elements
+  spec.nelm = -2147483647 - 1;
+  EXPECT_THROW(beam_fe_model(spec), ParameterError);
+}
+
+TEST(FeBody, ExportingIntoAPathThatIsNotAFolderIsAWriteError) {
+  const std::string dir = good_folder("export");
+  try {
+    write_fe_model(beam_fe_model(BeamSpec{}), dir + "/nodes.txt");
+    ADD_FAILURE() << "accepted";
+  } catch (const WriteError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("nodes.txt: exists and is not a folder"));
+  }
+  std::filesystem::remove(dir + "/mass.mtx");
+  std::filesystem::create_directory(dir + "/mass.mtx");
+  try {
+    write_fe_model(beam_fe_model(BeamSpec{}), dir);
+    ADD_FAILURE() << "accepted";
+  } catch (const WriteError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("mass.mtx: is a folder"));
+  }
 }
 
 /// Two 8-node bricks of side h along x, nodes (i·h, j·h, k·h), i = 0..2, j, k = 0..1: the

@@ -6,7 +6,7 @@
 // Files, in one folder:
 //   mass.mtx, stiffness.mtx  the free-free matrices of every node (no boundary conditions, no
 //                            constraints), Matrix Market coordinate real, symmetric (the lower
-//                            triangle) or general; read with Eigen's MarketIO
+//                            triangle) or general; parsed line by line, each line checked
 //   dofs.txt                 one line per matrix row, `node.direction` (CalculiX's .dof file):
 //                            directions 1, 2, 3 translate along x, y, z; 4, 5, 6 rotate about them
 //   nodes.txt                `id, x, y, z` per line [m] in frame_a's coordinates (CalculiX's *NODE
@@ -54,17 +54,28 @@ struct FeModel {
   std::vector<int> frame_a, frame_b;  ///< node ids
 };
 
-/// Reads `folder` (the files of the header). Errors name the file, the line and the value.
+/// Reads `folder` (the files of the header) under the rules of docs/fe-import.md ("What the
+/// files may hold"): only regular files (a symlink is followed; a directory, FIFO or device is
+/// refused, never waited on), lines of at most 1 MiB, node ids from 1 to 2147483647 each given
+/// once, finite coordinates within ±1e6 m, finite matrix entries each given once, each matrix's
+/// largest |entry| from 1e-50 to 1e50. The text files are read first, and each matrix's size
+/// line is checked against dofs.txt's count and the file's length before anything of that size
+/// is allocated. Errors name the file, the line and the value (escaped with printable()).
 /// @throws ParameterError naming `owner`.
 FeModel read_fe_model(const std::string& folder, const std::string& owner);
 
 /// Writes `fe` to `folder` (created if needed) in the files of the header: the matrices as
 /// symmetric Matrix Market with 17 significant digits, so that reading them back is exact.
-/// @throws WriteError.
+/// Each file is written in place (a symlink is followed); a target that exists and is not a
+/// regular file (a FIFO, a device, a directory) is refused before anything is written.
+/// @throws WriteError naming the path and the reason.
 void write_fe_model(const FeModel& fe, const std::string& folder);
 
 /// The FlexibleData of the clamped and interfaced body, damping C = α1·m_ff + α2·K.
-/// @throws ParameterError naming `owner` for inconsistent data (sizes, asymmetry, unknown nodes,
+/// @throws ParameterError naming `owner` for inconsistent data (sizes, asymmetry, a dof map with
+///   a direction outside 1..6, a node without coordinates or a dof given twice, coordinates that
+///   are not finite or beyond ±1e6 m, matrix entries that are not finite or a scale outside
+///   1e-50..1e50 (read_fe_model's rules, for models made by a program), unknown nodes,
 ///   a frame_a or frame_b set that is empty or shared, a stiffness without the rigid-body modes
 ///   of these coordinates, a clamped stiffness that is singular).
 std::shared_ptr<const FlexibleData> fe_body_data(const FeModel& fe, const RayleighDamping& damping,
@@ -77,6 +88,7 @@ std::string describe_fe_data(const FeModel& fe, const FlexibleData& data);
 /// The free-free FE model of a DynBeam's elements (6 dofs per node, nodes on frame_a's x axis):
 /// the beam's own consistent mass (with the polar inertia) and stiffness, frame_a at node 1,
 /// frame_b at node nelm + 1. For the round trip through files.
+/// @throws ParameterError for nelm outside 1..10000.
 FeModel beam_fe_model(const BeamSpec& b);
 
 /// A FlexibleBody from FE files, full or modal.
