@@ -1,13 +1,17 @@
 // Scene files on the command line: they run like named models, --set reaches their parameters,
 // and a malformed scene (wrong type, unknown component, missing connection, bad value, broken
-// JSON) gives one line naming the file and the JSON path, exit status 2, and no result file.
+// JSON, duplicate keys, values out of physical range, escape sequences, deep nesting, special
+// files) gives one line naming the file and the JSON path, exit status 2, and no result file.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
 #include "flexframe/core/results.hpp"
+#include "flexframe/core/text.hpp"
 #include "tests/app/cli_support.hpp"
 
 namespace flexframe {
@@ -38,6 +42,13 @@ std::string write_scene(const std::string& text) {
   const std::string path = test::scratch(".json");
   std::ofstream(path) << text;
   return path;
+}
+
+/// Whether `s` holds nothing a terminal would take for a control sequence: no control
+/// character but line ends, nothing but valid UTF-8.
+bool terminal_safe(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return printable(s, s.size()) == s;
 }
 
 /// kPendulum with `from` replaced by `to` (which must occur).
@@ -131,7 +142,8 @@ TEST(SceneCli, AMalformedSceneGivesOneLineWithTheJsonPathAndWritesNoResult) {
        "/components/1/type: unknown component type 'Revolut'; the types are"},
       {"missing connection", ", [\"rev.frame_b\", \"body.frame_a\"]", "",
        "/connections: rev.frame_b (of /components/1) is not connected"},
-      {"bad value", "\"m\": 1", "\"m\": -1", "/components/2/params/m: must be > 0, got -1"},
+      {"bad value", "\"m\": 1", "\"m\": -1",
+       "/components/2/params/m: must be a finite number from 1e-09 to 1e+06 [kg], got -1"},
       {"bad expression", "\"-L\"", "\"-Lx\"", "/components/2/params/r_CM/1: unknown name 'Lx'"},
       {"unknown frame", "\"rev.frame_a\"", "\"rev.frame_c\"",
        "/connections/0/1: 'rev.frame_c' is not a frame of rev (Revolute); its frames are"},
@@ -149,7 +161,29 @@ TEST(SceneCli, AMalformedSceneGivesOneLineWithTheJsonPathAndWritesNoResult) {
        "/components/2/params/r_CM/1: an expression longer than 10000 characters"},
       {"an expression nested deep but short", "\"-L\"",
        "\"" + std::string(300, '(') + "L" + std::string(300, ')') + "\"",
-       "/components/2/params/r_CM/1: an expression nested more than 200 deep"},
+       "/components/2/params/r_CM/1: an expression nested more than 64 deep"},
+      {"JSON nested deep", "\"start\": 0.5",
+       "\"start\": " + std::string(100000, '[') + std::string(100000, ']'),
+       "/0/0: nested more than 64 deep; a scene nests at most 7 deep"},
+      {"a key given twice", "\"start\": 0.5", "\"start\": 1e308, \"start\": 0.5",
+       "/components/1/params: the key 'start' is given twice"},
+      {"a start of 1e308 rad", "\"start\": 0.5", "\"start\": 1e308",
+       "/components/1/params/start: must be a finite number from -1000 to 1000 [rad], got 1e+308"},
+      {"a mass of 1e308 kg", "\"m\": 1", "\"m\": 1e308",
+       "/components/2/params/m: must be a finite number from 1e-09 to 1e+06 [kg], got 1e+308"},
+      {"a start and a motion", "\"start\": 0.5",
+       "\"start\": 0.5, \"motion\": {\"ramp\": {\"height\": 1, \"duration\": 1}}",
+       "/components/1/params/start: has no effect with a prescribed motion"},
+      {"a component name with an escape sequence", "\"name\": \"rev\"",
+       "\"name\": \"r\\u001b[2J\\u009bev\"",
+       "/components/1/name: must be an identifier (letters, digits, _; not starting with a digit; "
+       "at most 200 bytes): it begins the component's output names, got 'r\\x1b[2J\\u009bev'"},
+      {"an escape sequence in an unknown key", "\"start\": 0.5", "\"\\u001b]0;x\\u0007\": 0.5",
+       "/components/1/params/\\x1b]0;x\\x07: unknown key '\\x1b]0;x\\x07' of Revolute's"},
+      {"an empty output pattern", "[\"rev.phi\", \"rev.w\"]", "[\"\"]",
+       "/outputs/0: must be a name pattern of 1 to 200 bytes"},
+      {"a fixed step under IDA", "\"t_end\": 1.0", "\"t_end\": 1.0, \"dt\": 1e-3",
+       "/solver/dt: applies to the fixed-step methods only"},
       {"a name that is a path", "\"name\": \"ScenePendulum\"", "\"name\": \"../escaped\"",
        "/name: must be an identifier"},
       {"a parameter named pi", "\"parameters\": {\"L\"", "\"parameters\": {\"pi\"",
@@ -166,9 +200,81 @@ TEST(SceneCli, AMalformedSceneGivesOneLineWithTheJsonPathAndWritesNoResult) {
     EXPECT_THAT(o.err, AllOf(HasSubstr(scene + ":"), HasSubstr(c.expected)));
     EXPECT_EQ(o.err.find(scene), o.err.rfind(scene)) << "located once: " << o.err;
     EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;  // one line
+    EXPECT_TRUE(terminal_safe(o.err)) << o.err;
     EXPECT_FALSE(std::ifstream(csv).good());
     EXPECT_FALSE(std::ifstream(incomplete_path(csv)).good());
   }
+}
+
+// A small stack for the command: 128 KiB holds a run of kPendulum (64 KiB does not). Under
+// AddressSanitizer every frame carries redzones several times its size: four times the room.
+#if defined(__SANITIZE_ADDRESS__)
+const std::string kSmallStack = "ulimit -s 512; ";
+#else
+const std::string kSmallStack = "ulimit -s 128; ";
+#endif
+
+TEST(SceneCli, ADeepSceneOnASmallStackIsRefusedNotACrash) {
+  const std::string csv = test::scratch(".csv");
+  // the pendulum itself runs on that stack
+  EXPECT_EQ(
+      test::run_cli("run " + write_scene(kPendulum) + " --out " + csv, 60, kSmallStack).status, 0);
+  // 199 levels of parentheses: within the former bound of 200, which recursed ~0.7 KiB a level
+  const std::string deep = "\"" + std::string(198, '(') + "L" + std::string(198, ')') + "\"";
+  const test::CliOutput e =
+      test::run_cli("run " + broken("\"-L\"", deep) + " --out " + csv, 60, kSmallStack);
+  EXPECT_EQ(e.status, 2) << e.err;
+  EXPECT_THAT(e.err,
+              HasSubstr("/components/2/params/r_CM/1: an expression nested more than 64 deep"));
+  // and JSON nested 100000 deep, which nlohmann's ordered objects copy recursively
+  const test::CliOutput j =
+      test::run_cli("params " + broken("\"start\": 0.5", "\"start\": " + std::string(100000, '[') +
+                                                             std::string(100000, ']')),
+                    60, kSmallStack);
+  EXPECT_EQ(j.status, 2) << j.err;
+  EXPECT_THAT(j.err, HasSubstr(": nested more than 64 deep"));
+}
+
+TEST(SceneCli, ParamsShowsTheScenesTextEscaped) {
+  // an OSC title sequence ended by a bell, and CSI as its C1 byte: in the description, a unit, a
+  // parameter's doc
+  const std::string esc = R"(\u001b]0;owned\u0007\u009b2J)";
+  std::string scene = kPendulum;
+  scene.replace(scene.find("\"name\": \"ScenePendulum\","), 24,
+                "\"name\": \"ScenePendulum\", \"description\": \"d" + esc + "\",");
+  scene.replace(scene.find("\"unit\": \"m\""), 11, "\"unit\": \"" + esc + "\"");
+  scene.replace(scene.find("\"doc\": \"length\""), 15, "\"doc\": \"" + esc + "\"");
+  const test::CliOutput p = test::run_cli("params " + write_scene(scene));
+  ASSERT_EQ(p.status, 0) << p.err;
+  EXPECT_EQ(p.out.find('\x1b'), std::string::npos) << p.out;
+  EXPECT_EQ(p.out.find('\x07'), std::string::npos) << p.out;
+  EXPECT_EQ(p.out.find("\xc2\x9b"), std::string::npos) << p.out;
+  EXPECT_THAT(p.out, AllOf(HasSubstr("ScenePendulum: d\\x1b]0;owned\\x07\\u009b2J"),
+                           HasSubstr("\\x1b]0;owned\\x07\\u009b2J")));
+}
+
+TEST(SceneCli, AFifoALargeFileAndASymlinkAreTreatedAsFilesAre) {
+  // a FIFO that nobody writes to: refused at once, not waited on (the timeout would say 124)
+  const std::string fifo = test::scratch(".fifo.json");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const test::CliOutput f = test::run_cli("run " + fifo, 20);
+  EXPECT_EQ(f.status, 2) << f.err;
+  EXPECT_THAT(f.err, HasSubstr(fifo + ": cannot read the scene file: not a regular file (a FIFO)"));
+  // a symlink to a scene is the scene
+  const std::string target = write_scene(kPendulum), link = test::scratch(".link.json");
+  std::filesystem::remove(link);
+  std::filesystem::create_symlink(target, link);
+  const test::CliOutput s = test::run_cli("params " + link);
+  EXPECT_EQ(s.status, 0) << s.err;
+  EXPECT_THAT(s.out, HasSubstr("ScenePendulum"));
+  // beyond 16 MiB: refused before it is parsed
+  const std::string big = test::scratch(".big.json");
+  std::ofstream(big) << kPendulum << std::string(16u << 20, ' ');
+  const test::CliOutput b = test::run_cli("params " + big);
+  EXPECT_EQ(b.status, 2) << b.err;
+  EXPECT_THAT(b.err, HasSubstr(big + ": cannot read the scene file: larger than 16 MiB"));
+  std::filesystem::remove(big);
 }
 
 }  // namespace

@@ -1,19 +1,25 @@
 // Scene files against the C++ builders: the thesis's seven tests ship as models/scenes/*.json,
 // and each must declare the same parameters as its named model and give the identical DAE and
 // the identical history, bit for bit, at the defaults and under --set. Also the expression
-// language of scene values.
+// language of scene values, and scene files written to break the reader: deep nesting on a small
+// stack, duplicate keys, values the named models refuse, escape sequences, special files.
 #include "models/scene.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "flexframe/components/fe_body.hpp"
 #include "flexframe/components/fixed.hpp"
 #include "flexframe/components/forces.hpp"
 #include "flexframe/core/errors.hpp"
+#include "flexframe/core/text.hpp"
 #include "tests/support.hpp"
 
 namespace flexframe {
@@ -75,6 +81,30 @@ TEST_P(ThesisScene, GivesTheIdenticalHistoryAsTheCppBuilder) {
     // the same components with the same doubles assemble to the same DAE: identical bits
     for (std::size_t k = 0; k < a.t.size(); ++k) ASSERT_EQ(a.y[k], b.y[k]) << "output " << k;
     EXPECT_EQ(a.stats.steps, b.stats.steps);
+  }
+}
+
+TEST_P(ThesisScene, RefusesAtTheEndsOfItsParametersRangesWhatTheNamedModelRefuses) {
+  // the scene's value ranges (docs/scene-format.md) are the named models': no value a
+  // parameter may take is refused by the scene alone
+  const ModelSpec& named = find_model(GetParam());
+  const ModelSpec scene = load_scene(scene_path(GetParam()));
+  auto outcome = [](const ModelSpec& spec, const test::Params& sets) {
+    try {
+      (void)build_model(spec, resolve_params(spec, sets));
+    } catch (const std::exception& e) {
+      return std::string("refused");
+    }
+    return std::string("built");
+  };
+  for (const ParamSpec& p : named.params) {
+    // the ends, the open one just inside
+    const double lo = p.range.lo_open ? std::nextafter(p.range.lo, p.range.hi) : p.range.lo;
+    const double hi = p.range.hi;
+    for (const double v : {lo, hi}) {
+      SCOPED_TRACE(p.name + " = " + exact_text(v));
+      EXPECT_EQ(outcome(scene, {{p.name, v}}), outcome(named, {{p.name, v}}));
+    }
   }
 }
 
@@ -169,6 +199,391 @@ TEST(FeBodyScene, AMissingFolderOrABadValueIsAnErrorAtItsPath) {
             std::string::npos);
   EXPECT_NE(error(fe_scene(dir, R"({"folder": "no-such-folder"})")).find("no-such-folder"),
             std::string::npos);
+}
+
+// ---- hostile scene files
+
+using ::testing::AllOf;
+using ::testing::AnyOf;
+using ::testing::HasSubstr;
+
+/// A small valid scene (a pendulum whose hinge starts at the parameter phi), in text, so that
+/// each test below can break it one way at a time.
+const std::string kHinge = R"({"flexframe_scene": 1, "name": "Hostile",
+  "parameters": {"phi": 0.5},
+  "components": [
+    {"name": "world", "type": "World"},
+    {"name": "rev", "type": "Revolute", "params": {"start": "phi"}},
+    {"name": "body", "type": "RigidBody", "params": {"m": 1, "r_CM": [0, -1, 0], "I": [0, 0, 0]}}],
+  "connections": [["world.frame_b", "rev.frame_a"], ["rev.frame_b", "body.frame_a"]]})";
+
+/// `text` with `from` (which must occur) replaced by `to`.
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+/// A scratch file of the running test: TempDir/scene_test_<test><suffix>.
+std::string scratch(const std::string& suffix) {
+  return ::testing::TempDir() + "scene_test_" +
+         ::testing::UnitTest::GetInstance()->current_test_info()->name() + suffix;
+}
+
+std::string write_scene(const std::string& text, const std::string& suffix = ".json") {
+  const std::string path = scratch(suffix);
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+/// The message of loading the scene `text` and building it with `sets`, or "no error".
+std::string error_of(const std::string& text, const test::Params& sets = {}) {
+  try {
+    const ModelSpec s = load_scene(write_scene(text));
+    (void)build_model(s, resolve_params(s, sets));
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+/// The message of loading the file at `path` (not building it), or "no error".
+std::string load_error(const std::string& path) {
+  try {
+    (void)load_scene(path);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+/// Whether `s` can go to a terminal as it is: no control character, nothing but valid UTF-8.
+bool terminal_safe(const std::string& s) {
+  return printable(s, s.size()) == s;
+}
+
+/// Runs `f` on a thread with a stack of `bytes` and waits for it (std::thread cannot choose its
+/// stack size).
+void on_stack_of(std::size_t bytes, const std::function<void()>& f) {
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, bytes);
+  pthread_t thread;
+  auto run = [](void* g) -> void* {
+    (*static_cast<const std::function<void()>*>(g))();
+    return nullptr;
+  };
+  ASSERT_EQ(pthread_create(&thread, &attr, run, const_cast<std::function<void()>*>(&f)), 0);
+  pthread_join(thread, nullptr);
+  pthread_attr_destroy(&attr);
+}
+
+// A small stack: a tenth of a thread's default 8 MiB would do, 128 KiB is what a worker thread or
+// a coroutine may be given. Under AddressSanitizer every frame carries redzones several times its
+// own size, so the same walk gets four times the room there.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr std::size_t kSmallStack = 512 * 1024;
+#else
+constexpr std::size_t kSmallStack = 128 * 1024;
+#endif
+
+TEST(HostileScene, AnExpressionNestedBeyond64IsRefusedEvenOnASmallStack) {
+  // each level is "(" … ")"; one more passes through the innermost value
+  auto nested = [](int levels) {
+    return std::string(levels - 1, '(') + "phi" + std::string(levels - 1, ')');
+  };
+  const std::string deepest =
+      replaced(kHinge, "\"start\": \"phi\"", "\"start\": \"" + nested(64) + "\"");
+  const std::string too_deep =
+      replaced(kHinge, "\"start\": \"phi\"", "\"start\": \"" + nested(200) + "\"");
+  // in a child process, so that a stack overflow fails this test and not the whole run
+  auto read_both = [&] {
+    std::string at_bound;
+    std::string beyond;
+    on_stack_of(kSmallStack, [&] {
+      at_bound = error_of(deepest);
+      beyond = error_of(too_deep);
+    });
+    std::cerr << at_bound << "\n" << beyond << "\n";
+    std::exit(0);
+  };
+  EXPECT_EXIT(read_both(), ::testing::ExitedWithCode(0),
+              "no error\n.*/components/1/params/start: an expression nested more than 64 deep");
+}
+
+TEST(HostileScene, JsonNestedBeyond64IsRefusedWithItsPath) {
+  // the scene is level 1, the components 2, a component 3, its params 4: 60 arrays more make 64
+  auto arrays = [](std::size_t n) { return std::string(n, '[') + "0" + std::string(n, ']'); };
+  const std::string at_bound =
+      error_of(replaced(kHinge, "\"start\": \"phi\"", "\"start\": " + arrays(60)));
+  EXPECT_THAT(at_bound, HasSubstr("/components/1/params/start: must be a number"));
+  std::string path = "/components/1/params/start";
+  for (int k = 0; k < 60; ++k) path += "/0";
+  std::string beyond;
+  on_stack_of(kSmallStack, [&] {
+    beyond = error_of(replaced(kHinge, "\"start\": \"phi\"", "\"start\": " + arrays(100000)));
+  });
+  EXPECT_THAT(beyond, HasSubstr(path + ": nested more than 64 deep; a scene nests at most 7"));
+}
+
+TEST(HostileScene, AnObjectOfMoreThan1000KeysIsRefusedBeforeItsQuadraticParse) {
+  // ordered objects search their keys linearly: n keys cost n²/2 comparisons (200000 took a
+  // minute); 1000 parameters are read, 1001 are refused
+  auto parameters = [](int n) {
+    std::string p = "{";
+    for (int k = 0; k < n; ++k) p += (k ? ", \"p" : "\"p") + std::to_string(k) + "\": 1";
+    return p + ", \"phi\": 0.5}";
+  };
+  EXPECT_EQ(error_of(replaced(kHinge, "{\"phi\": 0.5}", parameters(999))), "no error");
+  EXPECT_THAT(error_of(replaced(kHinge, "{\"phi\": 0.5}", parameters(1000))),
+              HasSubstr(".json:/parameters: an object of more than 1000 keys"));
+}
+
+TEST(HostileScene, ADuplicateKeyIsRefusedWithItsPathNotSilentlyDropped) {
+  EXPECT_THAT(error_of(replaced(kHinge, "\"start\": \"phi\"", "\"start\": 1e308, \"start\": 0")),
+              HasSubstr(".json:/components/1/params: the key 'start' is given twice"));
+  EXPECT_THAT(
+      error_of(replaced(kHinge, "\"name\": \"Hostile\",", "\"name\": \"A\", \"name\": \"B\",")),
+      HasSubstr(".json:/: the key 'name' is given twice"));
+  EXPECT_THAT(error_of(replaced(kHinge, "{\"phi\": 0.5}", "{\"phi\": 0.5, \"phi\": 2}")),
+              HasSubstr(".json:/parameters: the key 'phi' is given twice"));
+  // the same key once escaped: the same key, refused as well
+  EXPECT_THAT(error_of(replaced(kHinge, "\"m\": 1,", "\"m\": 1, \"\\u006d\": 2,")),
+              HasSubstr("/components/2/params: the key 'm' is given twice"));
+}
+
+struct Refused {
+  std::string component;  // a component at /components/1, in place of the hinge
+  std::string expected;   // what the message says, from the parameter's path on
+  test::Params sets = {};
+};
+
+TEST(HostileScene, ValuesTheNamedModelsRefuseAreRefusedWithTheirRangeAndUnit) {
+  const std::string beam =
+      R"("type": "DynBeam", "params": {"section": {"rectangle": {"h": 0.05, "w": 0.05}}, )";
+  const std::vector<Refused> cases = {
+      {R"("type": "Revolute", "params": {"start": 1e308})",
+       "start: must be a finite number from -1000 to 1000 [rad], got 1e+308"},
+      {R"("type": "Revolute", "params": {"start": "phi*1e300"})",
+       "start: must be a finite number from -1000 to 1000 [rad], got 5e+299 from 'phi*1e300'"},
+      {R"("type": "Revolute", "params": {"start": "phi"})",
+       "start: must be a finite number from -1000 to 1000 [rad], got 1e+300 from 'phi'",
+       {{"phi", 1e300}}},
+      {R"("type": "Revolute", "params": {"start": "1/0"})",
+       "start: must be a finite number from -1000 to 1000 [rad], got inf from '1/0'"},
+      {R"("type": "Revolute", "params": {"rate_start": -2e4})",
+       "rate_start: must be a finite "
+       "number from -10000 to 10000 [rad/s], got -20000"},
+      {R"("type": "Revolute", "params": {"d": 1e300})",
+       "d: must be a finite number from 0 to 1e+09 [N.m.s/rad]"},
+      {R"("type": "Revolute", "params": {"n": [1e300, 0, 0]})",
+       "n/0: must be a finite number from -1e+06 to 1e+06, got 1e+300"},
+      {R"("type": "Prismatic", "params": {"start": 1e308})",
+       "start: must be a finite number from -1000 to 1000 [m], got 1e+308"},
+      {R"("type": "Prismatic", "params": {"c": -1})",
+       "c: must be a finite number from 0 to 1e+12 [N/m], got -1"},
+      {R"("type": "Prismatic", "params": {"motion": {"sine": {"amplitude": 1e4, "freq": 1}}})",
+       "motion/sine/amplitude: must be a finite number from -1000 to 1000 [m]"},
+      {R"("type": "RigidBody", "params": {"m": 1e308})",
+       "m: must be a finite number from 1e-09 to 1e+06 [kg], got 1e+308"},
+      {R"("type": "RigidBody", "params": {"I": [1e300, 1, 1]})",
+       "I/0: must be a finite number from -1e+06 to 1e+06 [kg.m2]"},
+      {R"("type": "RigidBody", "params": {"start": {"v_0": [1e300, 0, 0]}})",
+       "start/v_0/0: must be a finite number from -10000 to 10000 [m/s]"},
+      {R"("type": "BodyShape", "params": {"r_AB": [0, 1e-300, 1e300]})",
+       "r_AB/2: must be a finite number from -1000 to 1000 [m]"},
+      {R"("type": "World", "params": {"g": [0, -1e300, 0]})",
+       "g/1: must be a finite number from -1000 to 1000 [m/s2]"},
+      {R"("type": "Fixed", "params": {"T": {"axis": [0, 0, 1], "angle": 1e300}})",
+       "T/angle: must be a finite number from -1000 to 1000 [rad]"},
+      {R"("type": "Fixed", "params": {"T": [[1e300, 0, 0], [0, 1, 0], [0, 0, 1]]})",
+       "T/0/0: must be a finite number from -1.000000001 to 1.000000001, got 1e+300"},
+      {R"("type": "FixedRotation", "params": {"angle": "1e999"})",
+       "angle: a number that is out of range (a double holds at most ±1.8e308) at character 1"},
+      {R"("type": "WorldForce", "params": {"force": [1e300, 0, 0]})",
+       "force/0: must be a finite number from -1e+09 to 1e+09 [N]"},
+      {R"("type": "WorldTorque", "params": {"torque": [0, {"sine": {"amplitude": 1, "freq": 1e300}}, 0]})",
+       "torque/1/sine/freq: must be a positive finite number at most 1e+06 [Hz]"},
+      {R"("type": "FrameForce", "params": {"force": [{"ramp": {"height": 1, "duration": 1e-300}}, 0, 0]})",
+       "force/0/ramp/duration: must be a finite number from 1e-09 to 1e+06 [s]"},
+      {beam + R"("L": 1e-300})", "L: must be a finite number from 1e-06 to 1000 [m], got 1e-300"},
+      {beam + R"("nelm": 3000000000})", "nelm: must be a whole number from 1 to 1000, got 3e+09"},
+      {beam + R"("modes": 3000000000})",
+       "modes: must be a whole number from 0 to 6000, or auto (-1), got 3e+09"},
+      {beam + R"("E": 1e300})", "E: must be a finite number from 1 to 1e+13 [Pa]"},
+      {beam + R"("rho": 0})", "rho: must be a finite number from 0.001 to 1e+05 [kg/m3], got 0"},
+      {beam + R"("segments": 2.5})", "segments: must be a whole number from 1 to 1000, got 2.5"},
+      {beam + R"("damping": {"zeta": 100, "f1": 1, "f2": 2}})",
+       "damping/zeta: must be a finite number from 0 to 10, got 100"},
+      {beam + R"("q_start": [1e300]})",
+       "q_start/0: must be a finite number from -1000 to 1000 [m or rad]"},
+      {R"("type": "DynBeam", "params": {"section": {"rectangle": {"h": 1e-300, "w": 0.05}}})",
+       "section/rectangle/h: must be a finite number from 1e-06 to 10 [m]"},
+      {R"("type": "StiffBeam", "params": {"alpha2": 1e300})",
+       "alpha2: must be a finite number from 0 to 1000 [s]"},
+  };
+  for (const Refused& c : cases) {
+    SCOPED_TRACE(c.component);
+    const std::string scene =
+        replaced(kHinge, R"("type": "Revolute", "params": {"start": "phi"})", c.component);
+    EXPECT_THAT(error_of(scene, c.sets), HasSubstr(".json:/components/1/params/" + c.expected));
+  }
+}
+
+TEST(HostileScene, AJointWithAPrescribedMotionRefusesAStartOrAForceLaw) {
+  // the motion sets the coordinate at t = 0 too: a start (or a spring, a drive) would be ignored
+  for (const char* key : {"start", "rate_start", "c", "rest", "d", "drive"}) {
+    SCOPED_TRACE(key);
+    const std::string scene = replaced(
+        kHinge, "\"start\": \"phi\"",
+        std::string("\"motion\": {\"sine\": {\"amplitude\": 1, \"freq\": 1}}, \"") + key + "\": 1");
+    EXPECT_THAT(error_of(scene),
+                HasSubstr("/components/1/params/" + std::string(key) +
+                          ": has no effect with a prescribed motion: the motion sets the angle"));
+  }
+  EXPECT_EQ(error_of(replaced(kHinge, "\"start\": \"phi\"",
+                              "\"motion\": {\"sine\": {\"amplitude\": 1, \"freq\": 1}}")),
+            "no error");
+}
+
+TEST(HostileScene, TextFromTheFileIsEscapedInEveryMessageAndListing) {
+  // what the file may hold: an escape sequence (\u001b), a C1 control (U+009B, which terminals
+  // also read as CSI), a bell
+  const std::string esc = R"(\u001b]0;owned\u0007\u009b2J)";
+  const ModelSpec s = load_scene(write_scene(replaced(
+      replaced(kHinge, "{\"phi\": 0.5}",
+               "{\"phi\": {\"value\": 0.5, \"unit\": \"" + esc + "\", \"doc\": \"" + esc + "\"}}"),
+      "\"name\": \"Hostile\",", "\"name\": \"Hostile\", \"description\": \"" + esc + "\",")));
+  for (const std::string* shown : {&s.description, &s.params[0].unit, &s.params[0].doc}) {
+    EXPECT_TRUE(terminal_safe(*shown)) << *shown;
+    EXPECT_EQ(*shown, "\\x1b]0;owned\\x07\\u009b2J");
+  }
+  const std::vector<std::pair<std::string, std::string>> breaks = {
+      {"\"name\": \"rev\"", "\"name\": \"r" + esc + "\""},                 // a component's name
+      {"\"type\": \"Revolute\"", "\"type\": \"R" + esc + "\""},            // its type
+      {"\"start\": \"phi\"", "\"st" + esc + "art\": 1"},                   // an unknown key
+      {"\"start\": \"phi\"", "\"start\": \"phi" + esc + "\""},             // an expression
+      {"\"start\": \"phi\"", "\"start\": \"" + esc + "\""},                // an expression's start
+      {"\"rev.frame_a\"", "\"rev" + esc + ".frame_a\""},                   // a frame
+      {"\"name\": \"Hostile\"", "\"name\": \"" + esc + "\""},              // the scene's name
+      {"{\"phi\": 0.5}", "{\"p" + esc + "\": 0.5}"},                       // a parameter's name
+      {"\"flexframe_scene\": 1", "\"flexframe_scene\": \"" + esc + "\""},  // a wrong type
+      {"\"m\": 1", "\"m\": 1, \"" + std::string(5000, 'k') + esc + "\": 1"},  // long and unknown
+  };
+  for (const auto& [from, to] : breaks) {
+    SCOPED_TRACE(to.substr(0, 80));
+    const std::string e = error_of(replaced(kHinge, from, to));
+    EXPECT_NE(e, "no error");
+    EXPECT_TRUE(terminal_safe(e)) << e;
+    // shown escaped, or (the long key) by its start
+    EXPECT_THAT(e, AnyOf(HasSubstr("\\x1b"), HasSubstr("... (4914 more bytes)")));
+    EXPECT_LT(e.size(), 1000u);
+  }
+  // raw bytes: a C1 control written as UTF-8 is valid JSON, a lone 0xff byte is not; neither
+  // reaches the message raw
+  for (const std::string& raw : {std::string("\xc2\x9b") + "2J", std::string("\xff\x1b")}) {
+    const std::string e =
+        error_of(replaced(kHinge, "\"name\": \"rev\"", "\"name\": \"" + raw + "\""));
+    EXPECT_NE(e, "no error");
+    EXPECT_TRUE(terminal_safe(e)) << e;
+  }
+}
+
+TEST(HostileScene, NamesThatCannotNameOutputsAreRefusedWhenTheFileIsRead) {
+  const std::string longest(200, 'n'), too_long(201, 'n');
+  EXPECT_EQ(load_error(
+                write_scene(replaced(kHinge, "\"name\": \"rev\"", "\"name\": \"" + longest + "\"")))
+                .find("/components/1/name"),
+            std::string::npos);
+  // load_scene alone refuses them: `params` and every command stop before a build
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"\"name\": \"rev\"", "\"name\": \"\""},
+      {"\"name\": \"rev\"", "\"name\": \"" + too_long + "\""},
+      {"\"name\": \"rev\"", "\"name\": \"a.b\""},
+      {"\"name\": \"rev\"", "\"name\": \"a b\""},
+      {"\"name\": \"rev\"", "\"name\": 7"},
+      {"\"name\": \"body\"", "\"name\": \"rev\""},
+  };
+  for (const auto& [from, to] : cases) {
+    SCOPED_TRACE(to);
+    EXPECT_THAT(load_error(write_scene(replaced(kHinge, from, to))),
+                AllOf(HasSubstr(".json:/components/"), HasSubstr("/name: ")));
+  }
+  EXPECT_THAT(load_error(write_scene(
+                  replaced(kHinge, "\"name\": \"Hostile\"", "\"name\": \"" + too_long + "\""))),
+              HasSubstr(".json:/name: must be an identifier"));
+  EXPECT_THAT(
+      load_error(write_scene(replaced(kHinge, "{\"phi\": 0.5}", "{\"" + too_long + "\": 0.5}"))),
+      HasSubstr("cannot be a parameter's name: it must be an identifier"));
+  EXPECT_THAT(load_error(write_scene(
+                  replaced(kHinge, "\"connections\"", "\"outputs\": [\"\"], \"connections\""))),
+              HasSubstr("/outputs/0: must be a name pattern of 1 to 200 bytes"));
+}
+
+struct Malformed {
+  std::string from, to;  // in kHinge
+  std::string expected;
+};
+
+TEST(HostileScene, MalformedValuesAreRefusedWithWhatIsExpected) {
+  const std::string m = "/components/2/params/m: ";
+  const std::vector<Malformed> cases = {
+      {"\"m\": 1", "\"m\": null",
+       m + "must be a number or an expression of the scene's parameters, got null"},
+      {"\"m\": 1", "\"m\": [1]",
+       m + "must be a number or an expression of the scene's parameters, got an array"},
+      {"\"m\": 1", "\"m\": \"\"", m + "a missing value at character 1 of ''"},
+      {"\"m\": 1", "\"m\": \"nan\"", m + "unknown name 'nan'"},
+      {"\"m\": 1", "\"m\": \"inf\"", m + "unknown name 'inf'"},
+      {"\"m\": 1", "\"m\": \"1e\"", m + "a malformed number (an exponent needs digits)"},
+      {"\"m\": 1", "\"m\": \"0x10\"", m + "unexpected 'x' at character 2"},
+      {"\"m\": 1", "\"m\": \"1e-400\"", m + "must be a finite number from 1e-09"},
+      {"\"I\": [0, 0, 0]", "\"I\": [[0, 0, 0], [0, 0]]",
+       "/components/2/params/I: must be 3 rows of 3 numbers or a diagonal, got an array of 2"},
+      {"\"I\": [0, 0, 0]", "\"I\": [[0, 0, 0], [0, 0], [0, 0, 0]]",
+       "/components/2/params/I/1: must be an array of 3 numbers, got an array of 2"},
+      {"[\"rev.frame_b\", \"body.frame_a\"]", "[\"rev.frame_b\", \"body.frame_a\", \"x\"]",
+       "/connections/1: must be a pair [\"a.frame\", \"b.frame\"], got an array of 3"},
+      {"\"params\": {\"start\": \"phi\"}", "\"params\": [\"start\"]",
+       "/components/1/params: must be an object of the component's parameters, got an array"},
+      {"\"connections\"", "\"solver\": {\"dt\": 1e-3}, \"connections\"",
+       "/solver/dt: applies to the fixed-step methods only"},
+      {"\"connections\"", "\"solver\": {\"method\": \"rk4\", \"rho_inf\": 0.5}, \"connections\"",
+       "/solver/rho_inf: applies to \"method\": \"genalpha\" only"},
+  };
+  for (const Malformed& c : cases) {
+    SCOPED_TRACE(c.to);
+    EXPECT_THAT(error_of(replaced(kHinge, c.from, c.to)), HasSubstr(".json:" + c.expected));
+  }
+}
+
+TEST(HostileScene, AFileThatIsNotARegularFileOrTooLargeIsRefusedAtOnce) {
+  const std::string dir = scratch(".d.json");
+  std::filesystem::create_directories(dir);
+  EXPECT_THAT(load_error(dir), HasSubstr(dir + ": cannot read the scene file: not a regular file "
+                                               "(a directory)"));
+  // a FIFO nobody writes to: opening it to read would wait forever
+  const std::string fifo = scratch(".fifo.json");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_THAT(load_error(fifo), HasSubstr(fifo + ": cannot read the scene file: not a regular file "
+                                                 "(a FIFO)"));
+  // a symlink is followed
+  const std::string target = write_scene(kHinge), link = scratch(".link.json");
+  std::filesystem::remove(link);
+  std::filesystem::create_symlink(target, link);
+  EXPECT_EQ(load_error(link), "no error");
+  // 16 MiB is the most: a valid scene padded with blanks to exactly that loads, one byte more not
+  const std::size_t limit = 16u << 20;
+  std::string padded = kHinge + std::string(limit - kHinge.size(), ' ');
+  EXPECT_EQ(load_error(write_scene(padded, ".16MiB.json")), "no error");
+  padded += ' ';
+  const std::string big = write_scene(padded, ".big.json");
+  EXPECT_THAT(load_error(big), HasSubstr(big + ": cannot read the scene file: larger than 16 MiB"));
+  EXPECT_THAT(load_error(big + ".missing.json"),
+              HasSubstr("cannot read the scene file: no such file"));
+  std::filesystem::remove(big);
+  std::filesystem::remove(scratch(".16MiB.json"));
 }
 
 }  // namespace
