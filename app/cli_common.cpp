@@ -25,7 +25,7 @@ double number_option(const std::string& flag, const std::string& text, const std
 
 void refuse_overwriting_input(const std::string& flag, const std::string& out,
                               const std::string& input) {
-  if (out == input || same_file(out, input))
+  if (same_file(out, input))
     throw ParameterError(flag + " " + printable(out) + " is the input " + printable(input) +
                          " itself; writing it would replace it: give another name");
 }

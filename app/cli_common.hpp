@@ -24,8 +24,9 @@ double number_option(const std::string& flag, const std::string& text, const std
                      bool (*ok)(double));
 bool positive_finite(double v);
 
-/// @throws ParameterError when `out` names the same file as `input` (links followed: `./r.csv`,
-/// a link to it and `r.csv` are one file), which writing would replace.
+/// @throws ParameterError when `out` names the same existing file as `input` (links followed:
+/// `./r.csv`, a link to it and `r.csv` are one file), which writing would replace; a model's
+/// name, which names no file, is never refused.
 void refuse_overwriting_input(const std::string& flag, const std::string& out,
                               const std::string& input);
 bool finite(double v);

@@ -162,6 +162,7 @@ int run(const RunArgs& a) {
   Built b = build(a.model, a.sets, !a.no_reduce);
   const ff::SolverOptions defaults = solver_options(*b.spec, a);
   const std::string path = a.out.empty() ? b.spec->name + ".csv" : a.out;
+  ff::cli::refuse_overwriting_input("--out", path, a.model);  // a scene file
   // a scene's "outputs" unless --vars chooses
   ff::OutputSelection sel =
       a.vars.empty() && !b.spec->outputs.empty()
@@ -239,6 +240,7 @@ int solve_static(const StaticArgs& a) {
   std::unique_ptr<ff::ResultWriter> csv;
   if (!a.out.empty()) {
     ff::OutputSelection sel = ff::select_outputs(b.dae, a.vars, "--vars");
+    ff::cli::refuse_overwriting_input("--out", a.out, a.model);
     csv = ff::open_results(b.dae, a.out, std::move(sel));
   } else if (!a.vars.empty()) {
     throw ff::ParameterError("--vars selects the columns of --out FILE.csv; give --out too");
@@ -323,6 +325,7 @@ int reference(const ReferenceArgs& a) {
   ra.dt_out = a.dt_out;
   const ff::SolverOptions o = solver_options(*b.spec, ra);
   const std::string path = a.out.empty() ? b.spec->name + ".reference.csv" : a.out;
+  ff::cli::refuse_overwriting_input("--out", path, a.model);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<double> times = ff::output_times(o.t_start, o.t_end, o.dt_out);
   const ff::ModalReference ref(*b.model, b.dae, o.t_start);
@@ -758,8 +761,9 @@ int main(int argc, char** argv) {
     }
   }
   // no option takes an empty value: `--t-end ''` or `--out ''` is a slip, not the default
-  std::vector<CLI::App*> commands = app.get_subcommands({});
-  commands.push_back(&app);
+  std::vector<CLI::App*> commands{&app};
+  for (std::size_t k = 0; k < commands.size(); ++k)  // every level: bench wp's options too
+    for (CLI::App* sub : commands[k]->get_subcommands({})) commands.push_back(sub);
   for (CLI::App* command : commands)
     for (CLI::Option* opt : command->get_options())
       if (opt->get_items_expected_max() > 0)
@@ -814,7 +818,9 @@ int main(int argc, char** argv) {
     return kOutOfMemory;
   } catch (const std::exception& e) {
     const int code = exit_code(e);
-    std::cerr << (code == kInternalError ? "internal error: " : "error: ") << e.what() << "\n";
+    // a message may quote input files (names, headers, paths): nothing raw reaches the terminal
+    std::cerr << (code == kInternalError ? "internal error: " : "error: ")
+              << ff::printable(e.what(), 4000) << "\n";
     return code;
   }
   return kDone;

@@ -1,5 +1,6 @@
 #include "app/plot.hpp"
 
+#include <fcntl.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -34,22 +35,26 @@ std::string quote(const std::string& s) {
   return q + "'";
 }
 
-/// Runs gnuplot on `script`, which draws into `file`'s temporary (`set output` first), then moves
-/// the drawing onto the target; empty on success, else why not. @throws WriteError when the
-/// drawing cannot be put in place.
+/// Runs gnuplot on `script`, its drawing (its standard output) going into `file`'s temporary,
+/// then moves the drawing onto the target; empty on success, else why not. gnuplot is given no
+/// file name to open: the temporary is handed to it as an open descriptor. @throws WriteError
+/// when the drawing cannot be put in place.
 std::string run_gnuplot(const std::string& script, OutputFile& file) {
   const std::string& out = file.where().path;
+  const int fd = file.descriptor();
   // Without gnuplot the shell exits at once, and writing the script into its closed pipe would
   // raise SIGPIPE and end the whole program (status 141, a race the sanitizer build lost):
   // ignored here, the write fails quietly and the shell's status says why.
   void (*previous)(int) = std::signal(SIGPIPE, SIG_IGN);
-  FILE* gp = popen("gnuplot 2>/dev/null", "w");
+  const int flags = ::fcntl(fd, F_GETFD);
+  ::fcntl(fd, F_SETFD, flags & ~FD_CLOEXEC);  // inherited by gnuplot as its standard output
+  FILE* gp = popen(("exec gnuplot 2>/dev/null >&" + std::to_string(fd)).c_str(), "w");
+  ::fcntl(fd, F_SETFD, flags);
   if (!gp) {
     std::signal(SIGPIPE, previous);
     return "gnuplot could not be started";
   }
-  const std::string all = "set output " + quote(file.temporary()) + "\n" + script;
-  std::fwrite(all.data(), 1, all.size(), gp);
+  std::fwrite(script.data(), 1, script.size(), gp);
   const int status = pclose(gp);
   std::signal(SIGPIPE, previous);
   // the shell's 127: no such command

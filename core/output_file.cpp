@@ -4,7 +4,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <climits>
 #include <cstdio>
@@ -86,6 +85,14 @@ OutputPath resolve_output(const std::string& path) {
     }
     if (!S_ISLNK(st.st_mode)) break;
     if (hops == 40) refuse(path, "too many levels of symbolic links");
+    struct stat folder {};
+    const uid_t me = ::geteuid();
+    if (st.st_uid != me && st.st_uid != 0 &&
+        (::stat(split_path(p).first.c_str(), &folder) != 0 || folder.st_uid != st.st_uid))
+      refuse(path,
+             printable(p) + " is a link of user " + std::to_string(st.st_uid) +
+                 " in a folder of another user: not followed, so that it cannot point " +
+                 "this program at a file it must not write; remove the link or write elsewhere");
     char buf[PATH_MAX];
     const ssize_t n = ::readlink(p.c_str(), buf, sizeof buf - 1);
     if (n < 0) refuse(path, system_reason(errno));
@@ -108,6 +115,8 @@ OutputPath resolve_output(const std::string& path) {
     return out;  // a new file
   }
   out.exists = true;
+  out.device = static_cast<unsigned long long>(st.st_dev);
+  out.inode = static_cast<unsigned long long>(st.st_ino);
   if (S_ISREG(st.st_mode)) return out;
   if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
     out.in_place = true;
@@ -127,11 +136,21 @@ int open_in_place(const OutputPath& where) {
     if (fd < 0) refuse(where.path, "cannot be written (" + system_reason(errno) + ")");
     return fd;
   }
-  // O_NONBLOCK: a FIFO without a reader fails at once (ENXIO) instead of blocking the open
-  const int fd = ::open(where.target.c_str(), O_WRONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+  // O_NONBLOCK: a FIFO without a reader fails at once (ENXIO) instead of blocking the open;
+  // O_NOFOLLOW and the identity check: the file opened is the device or FIFO resolved, not a
+  // link or a file put in its place since
+  const int fd =
+      ::open(where.target.c_str(), O_WRONLY | O_NONBLOCK | O_NOCTTY | O_NOFOLLOW | O_CLOEXEC);
   if (fd < 0 && errno == ENXIO)
     refuse(where.path, "is a pipe (FIFO) that no process reads; start its reader first");
   if (fd < 0) refuse(where.path, "cannot be opened for writing (" + system_reason(errno) + ")");
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !(S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) ||
+      static_cast<unsigned long long>(st.st_dev) != where.device ||
+      static_cast<unsigned long long>(st.st_ino) != where.inode) {
+    ::close(fd);
+    refuse(where.path, "changed while it was written (it is no longer the device or pipe it was)");
+  }
   const int flags = ::fcntl(fd, F_GETFL);
   if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);  // written as any file from here
   return fd;
@@ -144,45 +163,55 @@ bool same_file(const std::string& a, const std::string& b) {
          sa.st_ino == sb.st_ino;
 }
 
-std::string create_temporary_beside(const std::string& target) {
-  static std::atomic<unsigned long> counter{0};
+Temporary create_temporary_beside(const std::string& target) {
   const auto [dir, name] = split_path(target);
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    const std::string tmp = dir + "/." + name + "." + std::to_string(::getpid()) + "." +
-                            std::to_string(counter++) + ".tmp";
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd >= 0) {
-      ::close(fd);
-      return tmp;
-    }
-    if (errno != EEXIST)
-      refuse(target,
-             "cannot create a file in " + printable(dir) + " (" + system_reason(errno) + ")");
+  std::string folder = dir + "/." + name + ".XXXXXX";
+  if (!::mkdtemp(folder.data()))
+    refuse(target, "cannot create a file in " + printable(dir) + " (" + system_reason(errno) + ")");
+  Temporary t;
+  t.path = folder + "/part";
+  t.fd = ::open(t.path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  if (t.fd < 0) {
+    const int err = errno;
+    ::rmdir(folder.c_str());
+    refuse(target, "cannot create a file in " + printable(dir) + " (" + system_reason(err) + ")");
   }
-  refuse(target, "cannot create a temporary file beside it");
+  return t;
+}
+
+void remove_temporary(const std::string& path) {
+  if (path.empty()) return;
+  ::unlink(path.c_str());
+  ::rmdir(split_path(path).first.c_str());
+}
+
+void rename_durably(int fd, const std::string& from, const std::string& to,
+                    const std::string& what) {
+  if (fd >= 0 && ::fsync(fd) != 0 && errno != EINVAL)  // EINVAL: a file system without fsync
+    refuse(what, "cannot write (" + system_reason(errno) + ")");
+  if (std::rename(from.c_str(), to.c_str()) != 0)
+    refuse(what, "cannot replace it (" + system_reason(errno) + ")");
+  const int dir = ::open(split_path(to).first.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);  // the rename itself: best effort, the file is in place either way
+    ::close(dir);
+  }
 }
 
 OutputFile::OutputFile(const std::string& path) : where_(resolve_output(path)) {
   // a device, a FIFO or a stream gets the bytes when complete: a temporary in the system's
   // temporary folder holds them till then (never a file in /dev)
-  if (where_.in_place) {
-    const char* tmpdir = std::getenv("TMPDIR");
-    std::string dir = tmpdir && *tmpdir ? tmpdir : "/tmp";
-    temporary_ = create_temporary_beside(dir + "/flexframe-output");
-  } else {
-    temporary_ = create_temporary_beside(where_.target);
-  }
-  fd_ = ::open(temporary_.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
-  if (fd_ < 0) {
-    const int err = errno;
-    std::remove(temporary_.c_str());
-    refuse(temporary_, "cannot be opened (" + system_reason(err) + ")");
-  }
+  const char* tmpdir = std::getenv("TMPDIR");
+  const std::string system_tmp = tmpdir && *tmpdir ? tmpdir : "/tmp";
+  Temporary t =
+      create_temporary_beside(where_.in_place ? system_tmp + "/flexframe-output" : where_.target);
+  temporary_ = std::move(t.path);
+  fd_ = t.fd;
 }
 
 OutputFile::~OutputFile() {
   if (fd_ >= 0) ::close(fd_);
-  if (!committed_) std::remove(temporary_.c_str());
+  remove_temporary(temporary_);
 }
 
 void OutputFile::write(std::string_view bytes) {
@@ -192,51 +221,37 @@ void OutputFile::write(std::string_view bytes) {
 }
 
 void OutputFile::commit() {
-  // a program that wrote the temporary itself (gnuplot) leaves this descriptor's offset at 0
-  if (fd_ >= 0 && ::close(fd_) != 0) {
-    fd_ = -1;
-    refuse(where_.path, "cannot write (" + system_reason(errno) + ")");
-  }
-  fd_ = -1;
+  if (fd_ < 0) refuse(where_.path, "committed twice");
   if (!where_.in_place) {
     struct stat old {};
-    if (where_.exists && ::stat(where_.target.c_str(), &old) == 0)
-      ::chmod(temporary_.c_str(), old.st_mode & 07777);  // a replaced file keeps its permissions
-    if (std::rename(temporary_.c_str(), where_.target.c_str()) != 0)
-      refuse(where_.path, "cannot replace it (" + system_reason(errno) + ")");
-    committed_ = true;
+    if (where_.exists && ::stat(where_.target.c_str(), &old) == 0 && S_ISREG(old.st_mode))
+      ::fchmod(fd_, old.st_mode & 0777);  // a replaced file keeps its permissions
+    rename_durably(fd_, temporary_, where_.target, where_.path);
+    ::close(fd_);
+    fd_ = -1;
+    remove_temporary(temporary_);  // its folder
+    temporary_.clear();
     return;
   }
   // in place: copy the bytes, from the start of a device or into the pipe
-  const int in = ::open(temporary_.c_str(), O_RDONLY | O_CLOEXEC);
-  if (in < 0) refuse(temporary_, "cannot be read back (" + system_reason(errno) + ")");
-  int out = -1;
-  try {
-    out = open_in_place(where_);
-  } catch (const WriteError&) {
-    ::close(in);
-    throw;
-  }
+  const int out = open_in_place(where_);
   if (where_.stream_fd >= 0) std::fflush(nullptr);  // what the program printed comes first
   char buf[1 << 16];
-  bool ok = true;
-  int err = 0;
-  for (;;) {
-    const ssize_t n = ::read(in, buf, sizeof buf);
+  bool ok = ::lseek(fd_, 0, SEEK_SET) == 0;
+  int err = ok ? 0 : errno;
+  while (ok) {
+    const ssize_t n = ::read(fd_, buf, sizeof buf);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       if (n < 0) ok = false, err = errno;
       break;
     }
-    if (!write_all(out, buf, static_cast<std::size_t>(n))) {
-      ok = false, err = errno;
-      break;
-    }
+    if (!write_all(out, buf, static_cast<std::size_t>(n))) ok = false, err = errno;
   }
-  ::close(in);
   if (::close(out) != 0 && ok) ok = false, err = errno;
   if (!ok) refuse(where_.path, "cannot write (" + system_reason(err) + ")");
-  committed_ = false;  // the temporary is removed by the destructor
+  ::close(fd_);
+  fd_ = -1;
 }
 
 void write_output_file(const std::string& path, std::string_view bytes) {

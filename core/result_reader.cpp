@@ -97,6 +97,18 @@ bool read_line(std::istream& in, const std::string& path, long number, std::stri
   return ended || !line.empty();
 }
 
+/// The names' count and lengths against the limits, before columns are made for them.
+void check_names(const std::string& path, const std::vector<std::string>& names) {
+  if (names.size() > kMaxVariables)
+    bad(path, "has " + std::to_string(names.size()) + " variables, more than the " +
+                  std::to_string(kMaxVariables) + " a result file may have");
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (names[k].size() > kMaxNameLength)
+      bad(path, "variable " + std::to_string(k + 1) + "'s name is " +
+                    std::to_string(names[k].size()) + " bytes long, more than " +
+                    std::to_string(kMaxNameLength) + " ('" + printable(names[k], 60) + "')");
+}
+
 ResultTable read_csv(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) bad(path, std::string("cannot be read (") + std::strerror(errno) + ")");
@@ -107,11 +119,17 @@ ResultTable read_csv(const std::string& path) {
   if (!read_line(in, path, 1, line, ended))
     bad(path, "is empty; a result file starts with a header line");
   if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
+  // a bound before the split: a quoted name (R.T[1,2]) may hold a comma or two
+  if (static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) > 3 * kMaxVariables)
+    bad(path, "its header has more than the " + std::to_string(kMaxVariables) +
+                  " variables a result file may have");
   t.names = split_csv_line(line);
+  check_names(path, t.names);
   if (t.names.empty() || t.names[0] != "time")
     bad(path, "is not a result file: its header must start with 'time', got '" +
                   printable(t.names[0], 40) + "'");
   t.columns.resize(t.names.size());
+  const bool is_incomplete = path.find(".incomplete") != std::string::npos;
   long number = 1;
   while (read_line(in, path, number + 1, line, ended)) {
     ++number;
@@ -148,6 +166,10 @@ ResultTable read_csv(const std::string& path) {
     if (error.empty() && row.size() != t.names.size())
       error = "line " + std::to_string(number) + " has " + std::to_string(row.size()) +
               " fields, the header " + std::to_string(t.names.size());
+    // a writer killed mid-row may have cut it inside a number ("3.14159" of 3.14159265): the
+    // last line of an incomplete file without its line break is never a row
+    if (error.empty() && !ended && is_incomplete)
+      error = "line " + std::to_string(number) + " has no line break";
     if (!error.empty()) {
       // the last line of a file whose writer was killed mid-row has no line break: it is left
       // out, and the rows before it are the result
@@ -300,6 +322,7 @@ ResultTable read_mat(const std::string& path) {
   t.path = path;
   t.warnings = std::move(warnings);
   t.names = mat_strings(need("name"), transposed);
+  check_names(path, t.names);
   const MatMatrix& info = need("dataInfo");
   const std::size_t n = t.names.size();
   if ((transposed ? info.cols : info.rows) != static_cast<std::int32_t>(n) ||
@@ -372,14 +395,6 @@ ResultTable read_results(const std::string& path) {
   if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode) && !S_ISCHR(st.st_mode))
     bad(path, "is not a file or a pipe");
   ResultTable t = mat ? read_mat(path) : read_csv(path);
-  if (t.names.size() > kMaxVariables)
-    bad(path, "has " + std::to_string(t.names.size()) + " variables, more than the " +
-                  std::to_string(kMaxVariables) + " a result file may have");
-  for (std::size_t k = 0; k < t.names.size(); ++k)
-    if (t.names[k].size() > kMaxNameLength)
-      bad(path, "variable " + std::to_string(k + 1) + "'s name is " +
-                    std::to_string(t.names[k].size()) + " bytes long, more than " +
-                    std::to_string(kMaxNameLength) + " ('" + printable(t.names[k], 60) + "')");
   t.index_names();
   return t;
 }

@@ -178,16 +178,17 @@ ResultWriter::ResultWriter(const std::string& path, std::vector<int> columns, bo
   // This run's rows go to a file of its own until the first row, so that a run that fails
   // before it leaves the rows of an earlier failed run in the incomplete file. It is new and
   // named by no one else: its lock, taken for when it becomes the incomplete file, never waits.
-  int fd = -1;
+  Temporary t;
   try {
-    temporary_ = create_temporary_beside(writing_);
-    fd = ::open(temporary_.c_str(), O_RDWR | O_TRUNC | O_CLOEXEC);
-    if (fd >= 0) ::flock(fd, LOCK_EX | LOCK_NB);
-    file_ = fd >= 0 ? ::fdopen(fd, "w+b") : nullptr;
+    t = create_temporary_beside(writing_);
+    temporary_ = t.path;
+    ::flock(t.fd, LOCK_EX | LOCK_NB);
+    file_ = ::fdopen(t.fd, "w+b");
     if (!file_) fail("cannot create", errno);
   } catch (...) {
-    if (fd >= 0 && !file_) ::close(fd);
-    if (!temporary_.empty()) std::remove(temporary_.c_str());
+    if (t.fd >= 0 && !file_) ::close(t.fd);
+    remove_temporary(temporary_);
+    temporary_.clear();
     release_incomplete();
     throw;
   }
@@ -197,12 +198,24 @@ void ResultWriter::claim_incomplete() {
   // open the incomplete file (made if absent) and lock it; if it was renamed or removed between
   // the open and the lock (the other run committed), the name now means another file: again
   for (int attempt = 0; attempt < 100; ++attempt) {
-    int fd = ::open(writing_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    // read-only is enough for a lock; O_NOFOLLOW and O_NONBLOCK: a link or a FIFO planted under
+    // this name is refused, never opened through
+    const int flags = O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_NOCTTY | O_CLOEXEC;
+    int fd = ::open(writing_.c_str(), flags | O_CREAT | O_EXCL, 0666);
     bool created = fd >= 0;
-    if (!created && errno == EEXIST) fd = ::open(writing_.c_str(), O_RDWR | O_CLOEXEC);
+    if (!created && errno == EEXIST) fd = ::open(writing_.c_str(), flags);
     if (fd < 0) {
       if (errno == ENOENT) continue;
+      if (errno == ELOOP)
+        throw WriteError(printable(writing_) + ": is a link; the incomplete file of " +
+                         printable(path_) + " must be a file of its own: remove the link");
       fail("cannot create", errno);
+    }
+    struct stat kind {};
+    if (::fstat(fd, &kind) != 0 || !S_ISREG(kind.st_mode)) {
+      ::close(fd);
+      throw WriteError(printable(writing_) + ": is not a regular file; the incomplete file of " +
+                       printable(path_) + " must be one: remove it");
     }
     if (!try_lock(fd)) {
       ::close(fd);
@@ -236,6 +249,7 @@ void ResultWriter::publish_rows() {
   if (temporary_.empty()) return;
   if (std::rename(temporary_.c_str(), writing_.c_str()) != 0)
     fail("cannot rename its rows into place", errno);
+  remove_temporary(temporary_);  // its folder
   temporary_.clear();
   ::close(lock_fd_);  // the old incomplete file; this one is locked through file_
   lock_fd_ = -1;
@@ -255,7 +269,7 @@ ResultWriter::~ResultWriter() {
     } catch (const WriteError&) {
     }
   }
-  if (!committed_ && !temporary_.empty()) std::remove(temporary_.c_str());
+  remove_temporary(temporary_);
   release_incomplete();
 }
 
@@ -264,7 +278,7 @@ void ResultWriter::abandon() {
     if (file_) close_file();
   } catch (const WriteError&) {
   }
-  if (!temporary_.empty()) std::remove(temporary_.c_str());
+  remove_temporary(temporary_);
   temporary_.clear();
   release_incomplete();
   throw;
@@ -301,16 +315,24 @@ void ResultWriter::commit() {
   }
   // renamed while this run still holds its lock, so no other run can take the incomplete name
   // between the rename and the lock's release
-  const std::string& from = temporary_.empty() ? writing_ : temporary_;
+  const std::string from = temporary_.empty() ? writing_ : temporary_;
   struct stat old {};
   if (::stat(target_.c_str(), &old) == 0 && S_ISREG(old.st_mode))
-    ::fchmod(::fileno(file_), old.st_mode & 07777);  // a replaced file keeps its permissions
-  if (std::rename(from.c_str(), target_.c_str()) != 0) {
-    const int err = errno;
-    close_file();
-    throw WriteError(printable(from) + ": cannot rename to " + printable(path_) + ": " +
-                     std::strerror(err) + "; the complete result is in " + printable(from));
+    ::fchmod(::fileno(file_), old.st_mode & 0777);  // a replaced file keeps its permissions
+  try {
+    rename_durably(::fileno(file_), from, target_, path_);
+  } catch (const WriteError& e) {
+    // the rows stay where they are, under a name that is not removed: the message says where
+    if (!temporary_.empty() && std::rename(temporary_.c_str(), writing_.c_str()) == 0) {
+      remove_temporary(temporary_);
+      temporary_.clear();
+    }
+    std::fclose(file_);
+    file_ = nullptr;
+    throw WriteError(std::string(e.what()) + "; the complete result is in " +
+                     printable(temporary_.empty() ? writing_ : temporary_));
   }
+  remove_temporary(temporary_);  // its folder, when the run ended before its first row
   temporary_.clear();
   committed_ = true;
   close_file();

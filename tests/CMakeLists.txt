@@ -133,7 +133,7 @@ endforeach()
 if(FLEXFRAME_HAVE_VIEWER)  # the command writes pages: its tests of them run
   target_compile_definitions(view_cli_test PRIVATE FLEXFRAME_HAVE_VIEWER_PAGE_TESTS)
 endif()
-foreach(name fe_cli scene_cli sweep_cli)
+foreach(name fe_cli scene_cli sweep_cli hostile_input)
   target_compile_definitions(${name}_test PRIVATE FLEXFRAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 # `mpirun -n 2 flexframe sweep` against the threaded sweep. Root (as CI runs) must be allowed

@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -124,6 +125,40 @@ TEST(DataLoss, ViewAndPlotRefuseToReplaceTheirInputUnderAnyName) {
   }
 }
 
+TEST(DataLoss, ARunRefusesToReplaceItsOwnSceneFile) {
+  const std::string d = folder();
+  const std::string scene = d + "/s.json";
+  fs::copy_file(std::string(FLEXFRAME_SOURCE_DIR) + "/models/scenes/ForceXZTorqueXZ.json", scene);
+  const std::string before = test::slurp(scene);
+  for (const std::string& cmd : {std::string("run "), std::string("static ")}) {
+    const test::CliOutput o = test::run_cli(cmd + scene + " --t-end 0.001 --out " + scene);
+    EXPECT_EQ(o.status, kInput) << cmd << o.err;
+    EXPECT_EQ(test::slurp(scene), before);
+  }
+}
+
+TEST(DataLoss, ALinkAnotherUserLeftInAFolderOfOursIsNotFollowed) {
+  const std::string d = folder();
+  put(d + "/victim.txt", "not flexframe's\n");
+  const std::string link = d + "/r.csv";
+  fs::create_symlink("victim.txt", link);
+  ASSERT_EQ(::lchown(link.c_str(), 12345, 12345), 0) << "lchown needs root";
+  const test::CliOutput o = test::run_cli("run Pendulum --t-end 0.01 --out " + link);
+  EXPECT_EQ(o.status, kWrite) << o.err;
+  EXPECT_THAT(o.err, HasSubstr("is a link of user 12345"));
+  EXPECT_EQ(test::slurp(d + "/victim.txt"), "not flexframe's\n");
+}
+
+TEST(DataLoss, ALinkPlantedAsTheIncompleteFileIsRefusedNotWrittenThrough) {
+  const std::string d = folder();
+  put(d + "/victim.txt", "keep\n");
+  fs::create_symlink("victim.txt", d + "/r.incomplete.csv");
+  const test::CliOutput o = test::run_cli("run Pendulum --t-end 0.01 --out " + d + "/r.csv");
+  EXPECT_EQ(o.status, kWrite) << o.err;
+  EXPECT_THAT(o.err, HasSubstr("r.incomplete.csv: is a link"));
+  EXPECT_EQ(test::slurp(d + "/victim.txt"), "keep\n");
+}
+
 TEST(DataLoss, WritersPutTheirBytesIntoADeviceNodeNeverReplaceIt) {
   const std::string d = folder();
   const std::string r = pendulum_result(d);
@@ -159,6 +194,16 @@ TEST(DataLoss, AKilledRunsTornLastRowIsLeftOutWithAWarningNotTheWholeFile) {
   EXPECT_EQ(o.status, 0) << o.err;
   EXPECT_THAT(o.err, HasSubstr("is cut short"));
   EXPECT_TRUE(fs::exists(d + "/p.svg"));
+  // cut inside a number, the row still parses ("3.14159" of 3.14159265): in an incomplete file a
+  // last line without its line break is left out all the same
+  put(torn, "time,x\n0,1\n0.01,2.5\n0.02,3.14159");
+  const ResultTable t = read_results(torn);
+  EXPECT_EQ(t.rows(), 2u);
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_THAT(t.warnings[0], HasSubstr("no line break"));
+  // no temporary of the plots is left beside them
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_NE(e.path().filename().string().front(), '.') << e.path();
 }
 
 TEST(DataLoss, AnEmptyOutIsRefusedNotReplacedByADefault) {
