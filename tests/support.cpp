@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 namespace flexframe::test {
 
@@ -135,6 +138,28 @@ double row_scaled_jacobian_mismatch(const Dae& dae, double t, double cj,
     worst = std::max(worst, (ad.row(r) - fd.row(r)).cwiseAbs().maxCoeff() / scale);
   }
   return worst;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+void scale_entries(const std::string& path, double factor) {
+  std::ifstream in(path);
+  std::ostringstream out;
+  std::string line;
+  for (int k = 0; std::getline(in, line); ++k) {
+    int i = 0, j = 0;
+    double v = 0.0;
+    char text[80];
+    if (k >= 2 && std::sscanf(line.c_str(), "%d %d %lf", &i, &j, &v) == 3) {
+      std::snprintf(text, sizeof text, "%d %d %.17g", i, j, v * factor);
+      line = text;
+    }
+    out << line << "\n";
+  }
+  in.close();
+  write_text(path, out.str());
 }
 
 }  // namespace flexframe::test

@@ -91,4 +91,11 @@ double jacobian_mismatch(const Dae& dae, double t, double cj, const std::vector<
 double row_scaled_jacobian_mismatch(const Dae& dae, double t, double cj,
                                     const std::vector<double>& y, const std::vector<double>& yp);
 
+/// Writes `text` as the whole file `path`.
+void write_text(const std::string& path, const std::string& text);
+
+/// Multiplies every entry of the Matrix Market file `path` by `factor`, each written with 17
+/// digits (the first two lines, banner and size, stay as they are).
+void scale_entries(const std::string& path, double factor);
+
 }  // namespace flexframe::test

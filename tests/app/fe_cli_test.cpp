@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "tests/app/cli_support.hpp"
+#include "tests/support.hpp"
 
 namespace flexframe {
 namespace {
@@ -104,10 +105,6 @@ TEST(FeCli, CalculixCantileverAgreesWithBeamTheory) {
 
 // ---- hostile input (docs/fe-import.md, "What the files may hold"; docs/errors.md)
 
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
-
 /// A folder with the exported thesis beam (5 elements: 36 dofs, 30 coordinates once clamped).
 std::string beam_folder(const std::string& suffix, const std::string& nelm = "5") {
   const std::string dir = test::scratch(suffix);
@@ -129,8 +126,9 @@ TEST(MemoryLimit, AnFeMatrixHeaderOfAHundredMillionRowsIsRefusedAtOnceInLittleMe
   // dofs.txt; 2e9 rows under ulimit -v 3000000 ended with exit 5 and no message at all
   const std::string dir = beam_folder("_huge");
   for (const char* rows : {"100000000", "2000000000"}) {
-    write_text(dir + "/mass.mtx", std::string("%%MatrixMarket matrix coordinate real symmetric\n") +
-                                      rows + " " + rows + " 1\n1 1 1.0\n");
+    test::write_text(dir + "/mass.mtx",
+                     std::string("%%MatrixMarket matrix coordinate real symmetric\n") + rows + " " +
+                         rows + " 1\n1 1 1.0\n");
     const auto start = std::chrono::steady_clock::now();
     const test::CliOutput o = test::run_cli("fe " + dir, 60, "ulimit -v 1000000; ");
     const double took = since(start);
@@ -235,7 +233,7 @@ TEST(FeCli, ExportingOntoATargetThatIsNotARegularFileIsRefused) {
   EXPECT_EQ(o.status, 4) << o.err;
   EXPECT_THAT(o.err, HasSubstr("mass.mtx: is a pipe (FIFO) that no process reads"));
   std::filesystem::remove(dir + "/mass.mtx");
-  write_text(dir + "/elsewhere.txt", "old\n");
+  test::write_text(dir + "/elsewhere.txt", "old\n");
   std::filesystem::create_symlink("elsewhere.txt", dir + "/nodes.txt");
   const test::CliOutput l = test::run_cli("fe --export-beam " + dir + " --nelm 1");
   EXPECT_EQ(l.status, 0) << l.err;
@@ -243,31 +241,12 @@ TEST(FeCli, ExportingOntoATargetThatIsNotARegularFileIsRefused) {
   EXPECT_TRUE(std::filesystem::is_symlink(dir + "/nodes.txt"));
 }
 
-/// `path`'s matrix entries multiplied by `factor`, with 17 digits.
-void scale_entries(const std::string& path, double factor) {
-  std::ifstream in(path);
-  std::ostringstream out;
-  std::string line;
-  for (int k = 0; std::getline(in, line); ++k) {
-    int i = 0, j = 0;
-    double v = 0.0;
-    char text[80];
-    if (k >= 2 && std::sscanf(line.c_str(), "%d %d %lf", &i, &j, &v) == 3) {
-      std::snprintf(text, sizeof text, "%d %d %.17g", i, j, v * factor);
-      line = text;
-    }
-    out << line << "\n";
-  }
-  in.close();
-  write_text(path, out.str());
-}
-
 TEST(FeCli, BadNumbersInTheFilesAreRefusedNotPrintedAsNan) {
   // the mass scaled by 1e300 or 1e-300 printed "frequency[1] = nan Hz" with exit 0; a NaN node
   // coordinate a centre of mass of (nan, nan, nan) m
   for (const double factor : {1e300, 1e-300}) {
     const std::string dir = beam_folder("_scaled");
-    scale_entries(dir + "/mass.mtx", factor);
+    test::scale_entries(dir + "/mass.mtx", factor);
     const test::CliOutput o = test::run_cli("fe " + dir);
     EXPECT_EQ(o.status, 2) << factor << o.out;
     EXPECT_THAT(o.err, HasSubstr("the largest |entry| of each matrix must lie between 1e-50 and "
@@ -276,14 +255,15 @@ TEST(FeCli, BadNumbersInTheFilesAreRefusedNotPrintedAsNan) {
     EXPECT_THAT(o.out, Not(HasSubstr("nan")));
   }
   const std::string dir = beam_folder("_nan_node");
-  write_text(dir + "/nodes.txt",
-             "1, 0, 0, 0\n2, nan, 0, 0\n3, 0.4, 0, 0\n4, 0.6, 0, 0\n5, 0.8, 0, 0\n6, 1, 0, 0\n");
+  test::write_text(
+      dir + "/nodes.txt",
+      "1, 0, 0, 0\n2, nan, 0, 0\n3, 0.4, 0, 0\n4, 0.6, 0, 0\n5, 0.8, 0, 0\n6, 1, 0, 0\n");
   const test::CliOutput o = test::run_cli("fe " + dir);
   EXPECT_EQ(o.status, 2);
   EXPECT_THAT(o.err, HasSubstr("nodes.txt line 2: node 2's x must be a finite number of metres "
                                "from -1e6 to 1e6, got nan"));
   // and a control sequence in a file reaches the terminal escaped (here: clear the screen)
-  write_text(dir + "/nodes.txt", "1, 0, 0, \x1b[2J\n");
+  test::write_text(dir + "/nodes.txt", "1, 0, 0, \x1b[2J\n");
   const test::CliOutput e = test::run_cli("fe " + dir);
   EXPECT_EQ(e.status, 2);
   EXPECT_THAT(e.err, AllOf(HasSubstr("'\\x1b[2J' is not a number"), Not(HasSubstr("\x1b"))));

@@ -168,10 +168,6 @@ TEST(FeBody, ABeamReadFromFilesMovesAsTheDynBeam) {
     }
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
-
 std::string error_of(const std::string& dir) {
   try {
     fe_body_data(read_fe_model(dir, "part"), {}, "part");
@@ -210,12 +206,12 @@ TEST(FeBody, BadFilesAreNamedWithTheLineAndTheValue) {
     EXPECT_THAT(error_of(dir), HasSubstr("stiffness.mtx resists a rigid translation along x"));
   }
   write_fe_model(good, dir);
-  write_text(dir + "/dofs.txt", "1.1\n1.2\n1.7\n");
+  test::write_text(dir + "/dofs.txt", "1.1\n1.2\n1.7\n");
   EXPECT_THAT(error_of(dir), HasSubstr("dofs.txt line 3: direction 7"));
-  write_text(dir + "/dofs.txt", "1.1\n9.2\n");
+  test::write_text(dir + "/dofs.txt", "1.1\n9.2\n");
   EXPECT_THAT(error_of(dir), HasSubstr("dofs.txt line 2: node 9 is not in nodes.txt"));
   write_fe_model(good, dir);
-  write_text(dir + "/nodes.txt", "1, 0, 0\n");
+  test::write_text(dir + "/nodes.txt", "1, 0, 0\n");
   EXPECT_THAT(error_of(dir), HasSubstr("nodes.txt line 1: expected 'id, x, y, z'"));
   write_fe_model(good, dir);
   const std::string banner = "%%MatrixMarket matrix coordinate real ";
@@ -228,10 +224,10 @@ TEST(FeBody, BadFilesAreNamedWithTheLineAndTheValue) {
       {"symmetric\n18 18 1\n1 1 1.5D+03\n", "line 3: value '1.5D+03'"},
       {"symmetric\n18 18 2\n1 1 1\n\n2 2 1\n", "line 4: a blank line among the entries"}};
   for (const auto& [text, message] : bad_matrices) {
-    write_text(dir + "/mass.mtx", banner + text);
+    test::write_text(dir + "/mass.mtx", banner + text);
     EXPECT_THAT(error_of(dir), HasSubstr(message)) << text;
   }
-  write_text(dir + "/mass.mtx", "%%MatrixMarket matrix array real general\n18 18\n");
+  test::write_text(dir + "/mass.mtx", "%%MatrixMarket matrix array real general\n18 18\n");
   EXPECT_THAT(error_of(dir), HasSubstr("line 1 must be '%%MatrixMarket matrix coordinate real"));
   std::filesystem::remove(dir + "/mass.mtx");
   EXPECT_THAT(error_of(dir), HasSubstr("mass.mtx: cannot read the file"));
@@ -254,7 +250,7 @@ TEST(FeBody, AMatrixSizeIsCheckedAgainstTheDofMapBeforeAnythingIsAllocated) {
   // a 78-byte mass.mtx whose size line claims 1e8 × 1e8: refused at that line, before the
   // 400 MB of column pointers that Eigen's reader allocated first (9.6 s and 2 GB before)
   const std::string dir = good_folder("huge_header");
-  write_text(dir + "/mass.mtx", kBanner + "100000000 100000000 1\n1 1 1.0\n");
+  test::write_text(dir + "/mass.mtx", kBanner + "100000000 100000000 1\n1 1 1.0\n");
   const auto start = std::chrono::steady_clock::now();
   EXPECT_THAT(error_of(dir), HasSubstr("mass.mtx line 2: the size line gives 100000000 × "
                                        "100000000, but dofs.txt lists 18 dofs: the matrix must "
@@ -265,9 +261,9 @@ TEST(FeBody, AMatrixSizeIsCheckedAgainstTheDofMapBeforeAnythingIsAllocated) {
   EXPECT_LT(took.count(), 2.0);
   // more entries than the rest of the file, or the lower triangle, can hold (room is made
   // for at most what the file's bytes can hold)
-  write_text(dir + "/mass.mtx", kBanner + "18 18 100\n1 1 1.0\n");
+  test::write_text(dir + "/mass.mtx", kBanner + "18 18 100\n1 1 1.0\n");
   EXPECT_THAT(error_of(dir), HasSubstr("the size line announces 100 entries, the file has 1"));
-  write_text(dir + "/mass.mtx", kBanner + "18 18 172\n");
+  test::write_text(dir + "/mass.mtx", kBanner + "18 18 172\n");
   EXPECT_THAT(error_of(dir), HasSubstr("more than the 171 of the lower triangle of a 18 × 18"));
   // the other matrix against the same count: a 5-element beam's stiffness
   const std::string other = good_folder("huge_header_other");
@@ -278,25 +274,6 @@ TEST(FeBody, AMatrixSizeIsCheckedAgainstTheDofMapBeforeAnythingIsAllocated) {
                              std::filesystem::copy_options::overwrite_existing);
   EXPECT_THAT(error_of(dir), HasSubstr("stiffness.mtx line 2: the size line gives 36 × 36, but "
                                        "dofs.txt lists 18 dofs"));
-}
-
-/// `path`'s entries multiplied by `factor`, each with 17 digits.
-void scale_entries(const std::string& path, double factor) {
-  std::ifstream in(path);
-  std::ostringstream out;
-  std::string line;
-  for (int k = 0; std::getline(in, line); ++k) {
-    int i = 0, j = 0;
-    double v = 0.0;
-    char text[80];
-    if (k >= 2 && std::sscanf(line.c_str(), "%d %d %lf", &i, &j, &v) == 3) {
-      std::snprintf(text, sizeof text, "%d %d %.17g", i, j, v * factor);
-      line = text;
-    }
-    out << line << "\n";
-  }
-  in.close();
-  write_text(path, out.str());
 }
 
 TEST(FeBody, EntriesMustBeFiniteEachGivenOnceAndEachMatrixOfAUsableScale) {
@@ -310,7 +287,7 @@ TEST(FeBody, EntriesMustBeFiniteEachGivenOnceAndEachMatrixOfAUsableScale) {
       {"18 18 1\n19 1 1.0\n", "line 3: entry (19, 1) lies outside the 18 × 18 matrix"},
       {"18 18 1\n-1 1 1.0\n", "line 3: entry (-1, 1) lies outside the 18 × 18 matrix"}};
   for (const auto& [text, message] : bad) {
-    write_text(dir + "/mass.mtx", kBanner + text);
+    test::write_text(dir + "/mass.mtx", kBanner + text);
     EXPECT_THAT(error_of(dir), HasSubstr(message)) << text;
   }
   // scaled by 1e±300 the matrices gave "nan Hz": refused with the rule and its reason
@@ -321,7 +298,7 @@ TEST(FeBody, EntriesMustBeFiniteEachGivenOnceAndEachMatrixOfAUsableScale) {
                      return b;
                    }()),
                    dir);
-    scale_entries(dir + "/mass.mtx", factor);
+    test::scale_entries(dir + "/mass.mtx", factor);
     const std::string e = error_of(dir);
     EXPECT_THAT(e, HasSubstr("mass.mtx line ")) << factor;
     EXPECT_THAT(e, HasSubstr("is the largest; the largest |entry| of each matrix must lie between "
@@ -351,7 +328,7 @@ TEST(FeBody, NodeCoordinatesMustBeFiniteAndWithinAThousandKilometres) {
       {"2, 0, 0, -2e6", "node 2's z must be a finite number of metres from -1e6 to 1e6, got -2e6"},
       {"2, 0, 0, 1e999", "node 2's z '1e999' is out of range"}};
   for (const auto& [line, message] : bad) {
-    write_text(dir + "/nodes.txt", std::string("1, 0, 0, 0\n") + line + "\n3, 1, 0, 0\n");
+    test::write_text(dir + "/nodes.txt", std::string("1, 0, 0, 0\n") + line + "\n3, 1, 0, 0\n");
     EXPECT_THAT(error_of(dir), HasSubstr(message)) << line;
   }
   BeamSpec spec;
@@ -382,7 +359,7 @@ TEST(FeBody, NodeIdsAreWholeNumbersFromOneEachGivenOnce) {
                      return b;
                    }()),
                    dir);
-    write_text(dir + "/" + file.first, file.second);
+    test::write_text(dir + "/" + file.first, file.second);
     EXPECT_THAT(error_of(dir), HasSubstr(message)) << file.first << ": " << file.second;
   }
 }
@@ -406,13 +383,13 @@ TEST(FeBody, EachFileMustBeARegularFileThatIsNotEmptyWithLinesOfAtMostOneMebibyt
       {"dofs.txt", "dofs.txt: lists no dof"},
       {"mass.mtx", "mass.mtx: is empty; expected a Matrix Market file"}};
   for (const auto& [file, message] : empty) {
-    write_text(dir + "/" + file, "");
+    test::write_text(dir + "/" + file, "");
     EXPECT_THAT(error_of(dir), HasSubstr(message)) << file;
     std::filesystem::copy_file(copy + "/" + file, dir + "/" + file,
                                std::filesystem::copy_options::overwrite_existing);
   }
   // a line of 2 MiB, blanks after a good node line: taken whole and trimmed before
-  write_text(dir + "/nodes.txt", "1, 0, 0, 0" + std::string(2 << 20, ' ') + "\n");
+  test::write_text(dir + "/nodes.txt", "1, 0, 0, 0" + std::string(2 << 20, ' ') + "\n");
   EXPECT_THAT(error_of(dir),
               HasSubstr("nodes.txt line 1: longer than 1048576 bytes, the longest line a file of "
                         "an FE folder may hold"));
@@ -424,12 +401,12 @@ TEST(FeBody, EachFileMustBeARegularFileThatIsNotEmptyWithLinesOfAtMostOneMebibyt
 TEST(FeBody, ControlCharactersFromTheFilesReachMessagesEscaped) {
   // an escape sequence in a file (here one that retitles the terminal) is shown, not sent
   const std::string dir = good_folder("escapes");
-  write_text(dir + "/nodes.txt", "1, 0, 0, \x1b]0;owned\x07\n");
+  test::write_text(dir + "/nodes.txt", "1, 0, 0, \x1b]0;owned\x07\n");
   const std::string e = error_of(dir);
   EXPECT_THAT(e, HasSubstr("node 1's z '\\x1b]0;owned\\x07' is not a number"));
   EXPECT_THAT(e, Not(HasSubstr("\x1b")));
   write_fe_model(beam_fe_model(BeamSpec{}), dir);
-  write_text(dir + "/mass.mtx", "%%MatrixMarket \x9b" + std::string(1000, 'a') + "\n");
+  test::write_text(dir + "/mass.mtx", "%%MatrixMarket \x9b" + std::string(1000, 'a') + "\n");
   EXPECT_THAT(error_of(dir), AllOf(Not(HasSubstr("\x9b")), HasSubstr("more bytes)")));
 }
 
